@@ -3,6 +3,12 @@
 #ifndef CAVEIN_LAMMPSPLUGIN_H
 #define CAVEIN_LAMMPSPLUGIN_H
 
+// The wheel ships no version.h. This is the version of the lammps wheel pinned in
+// pyproject.toml; LAMMPS only logs a notice when it differs.
+#ifndef LAMMPS_VERSION
+#define LAMMPS_VERSION "22 Jul 2025"
+#endif
+
 extern "C" {
 
 typedef void *(lammpsplugin_factory1)(void *);

@@ -1,0 +1,46 @@
+"""The ``cavein`` command line."""
+from __future__ import annotations
+
+import argparse
+import sys
+
+import coupling
+
+
+def _plugin_path(args: argparse.Namespace) -> int:
+    from coupling.plugin import plugin_path
+
+    print(plugin_path())
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="cavein",
+        description="Leakage-induced collapse of segmental shield tunnels: coupled DEM-Darcy "
+                    "strata on LAMMPS and a nonlinear segmental ring on scikit-fem.")
+    parser.add_argument("--version", action="version", version=f"cavein {coupling.__version__}")
+    commands = parser.add_subparsers(dest="command", metavar="COMMAND")
+
+    path = commands.add_parser(
+        "plugin-path",
+        help="print the absolute path of the installed LAMMPS plugin (for 'plugin load' in a deck)")
+    path.set_defaults(func=_plugin_path)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "func", None):
+        parser.print_help()
+        return 0
+    try:
+        return args.func(args)
+    except (ValueError, FileNotFoundError) as error:
+        print(f"cavein {args.command}: error: {error}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,156 @@
+"""The bridge to cavein's LAMMPS plugin: find it, load it, and talk to ``fix darcy/drag``.
+
+The fix holds its pore-pressure grid in C++; Python hands arrays over through three
+``extern "C"`` functions of the plugin (no files, no per-atom Python loop). Pressures are
+in Pa, lengths in m, forces in N (LAMMPS ``units si``).
+"""
+from __future__ import annotations
+
+import ctypes
+import os
+import pathlib
+from dataclasses import dataclass
+
+import numpy as np
+
+import coupling
+from coupling.grid import CellGrid
+
+PLUGIN_FILE = "caveinplugin.so"
+
+# Return codes of the plugin's C functions (plugin/caveinplugin.cpp).
+_STATUS = {
+    1: "no fix with ID '{fix_id}'",
+    2: "fix '{fix_id}' is not of style darcy/drag",
+    3: "array is {got} cells but fix '{fix_id}' holds a {want} grid",
+    4: "pressure array holds NaN or infinite values",
+}
+
+
+def plugin_path() -> pathlib.Path:
+    """Absolute path of the installed plugin; ``CAVEIN_PLUGIN`` overrides it.
+
+    Examples
+    --------
+    >>> plugin_path().name
+    'caveinplugin.so'
+    """
+    override = os.environ.get("CAVEIN_PLUGIN")
+    if override:
+        path = pathlib.Path(override).resolve()
+        if not path.is_file():
+            raise FileNotFoundError(f"CAVEIN_PLUGIN={override} is not a file")
+        return path
+    # Editable installs give the package two folders: look in each.
+    for folder in coupling.__path__:
+        candidate = pathlib.Path(folder) / "_plugin" / PLUGIN_FILE
+        if candidate.is_file():
+            return candidate.resolve()
+    raise FileNotFoundError(
+        f"{PLUGIN_FILE} is not installed in {list(coupling.__path__)}: "
+        "reinstall cavein with 'python3 -m pip install .', which compiles it")
+
+
+def load_plugin(lmp) -> ctypes.CDLL:
+    """``plugin load`` cavein into a LAMMPS instance and return the loaded library.
+
+    After LAMMPS has opened the plugin, ``ctypes.CDLL`` returns the same loaded copy, so
+    its exported functions act on that instance's fixes.
+    """
+    path = plugin_path()
+    lmp.command(f"plugin load {path}")
+    library = ctypes.CDLL(str(path))
+    _declare(library)
+    return library
+
+
+def _declare(library: ctypes.CDLL) -> None:
+    double_p = ctypes.POINTER(ctypes.c_double)
+    int_p = ctypes.POINTER(ctypes.c_int)
+    library.cavein_darcy_grid.argtypes = [ctypes.c_void_p, ctypes.c_char_p, int_p, int_p, double_p]
+    library.cavein_darcy_set_pressure.argtypes = [
+        ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int]
+    library.cavein_darcy_solid_fraction.argtypes = [
+        ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int]
+    for function in (library.cavein_darcy_grid, library.cavein_darcy_set_pressure,
+                     library.cavein_darcy_solid_fraction):
+        function.restype = ctypes.c_int
+
+
+@dataclass
+class DarcyDragFix:
+    """A ``fix darcy/drag`` that exists in a running LAMMPS instance.
+
+    Every method must be called on every MPI rank: each rank holds its own copy of the
+    pressure grid, and the solid fraction is summed over ranks.
+
+    Examples
+    --------
+    >>> import lammps
+    >>> lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none"])
+    >>> library = load_plugin(lmp)
+    >>> lmp.commands_string('''
+    ... units si
+    ... dimension 2
+    ... atom_style sphere
+    ... region box block 0 1 0 1 -0.5 0.5
+    ... create_box 1 box
+    ... fix water all darcy/drag 0 0 0.1 0.1 10 10''')
+    >>> fix = DarcyDragFix.attach(lmp, library, "water")
+    >>> fix.grid.shape
+    (10, 10)
+    """
+
+    lmp: object
+    library: ctypes.CDLL
+    fix_id: str
+    grid: CellGrid
+    thickness: float
+
+    @classmethod
+    def attach(cls, lmp, library: ctypes.CDLL, fix_id: str) -> "DarcyDragFix":
+        nx, ny = ctypes.c_int(), ctypes.c_int()
+        geometry = (ctypes.c_double * 5)()
+        status = library.cavein_darcy_grid(lmp.lmp, fix_id.encode(), ctypes.byref(nx),
+                                           ctypes.byref(ny), geometry)
+        _check(status, fix_id)
+        x0, y0, dx, dy, thickness = geometry
+        grid = CellGrid(x0=x0, y0=y0, dx=dx, dy=dy, nx=nx.value, ny=ny.value)
+        return cls(lmp=lmp, library=library, fix_id=fix_id, grid=grid, thickness=thickness)
+
+    def set_pressure(self, pressure: np.ndarray) -> None:
+        """Hand the fix a cell-centred pore pressure (Pa) shaped ``(ny, nx)``."""
+        values = np.asarray(pressure, dtype=np.float64)
+        if values.shape != self.grid.shape:
+            raise ValueError(
+                f"pressure has shape {values.shape} but fix '{self.fix_id}' holds a grid of "
+                f"shape (ny, nx) = {self.grid.shape}")
+        values = np.ascontiguousarray(values)
+        status = self.library.cavein_darcy_set_pressure(
+            self.lmp.lmp, self.fix_id.encode(), values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+            self.grid.nx, self.grid.ny)
+        _check(status, self.fix_id, got=values.size, want=self.grid.shape)
+
+    def solid_fraction(self) -> np.ndarray:
+        """Disk area fraction of every cell, shaped ``(ny, nx)`` (a collective call)."""
+        out = np.empty(self.grid.shape, dtype=np.float64)
+        status = self.library.cavein_darcy_solid_fraction(
+            self.lmp.lmp, self.fix_id.encode(), out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+            self.grid.nx, self.grid.ny)
+        _check(status, self.fix_id, got=out.size, want=self.grid.shape)
+        return out
+
+    def total_drag(self) -> tuple[float, float]:
+        """Total seepage force (N) the fix added at the last step, summed over ranks."""
+        return (self.lmp.extract_fix(self.fix_id, 0, 1, 0),
+                self.lmp.extract_fix(self.fix_id, 0, 1, 1))
+
+    def atoms_outside(self) -> int:
+        """Atoms of the fix group whose centre lay outside the grid at the last step."""
+        return int(round(self.lmp.extract_fix(self.fix_id, 0, 1, 2)))
+
+
+def _check(status: int, fix_id: str, **details) -> None:
+    if status:
+        message = _STATUS.get(status, "unknown plugin status {status}")
+        raise ValueError(f"fix darcy/drag: {message.format(fix_id=fix_id, status=status, **details)}")

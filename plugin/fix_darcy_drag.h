@@ -1,0 +1,48 @@
+/* fix darcy/drag: seepage force of a pore-pressure grid on 2D disks. */
+#ifndef CAVEIN_FIX_DARCY_DRAG_H
+#define CAVEIN_FIX_DARCY_DRAG_H
+
+#include "fix.h"
+
+#include <vector>
+
+namespace LAMMPS_NS {
+
+class FixDarcyDrag : public Fix {
+ public:
+  FixDarcyDrag(class LAMMPS *, int, char **);
+  ~FixDarcyDrag() override;
+  int setmask() override;
+  void init() override;
+  void setup(int) override;
+  void post_force(int) override;
+  double compute_vector(int) override;
+  void write_restart(FILE *) override;
+  void restart(char *) override;
+
+  // Grid geometry and the Python hand-over; see plugin/doc/fix_darcy_drag.rst.
+  int nx() const { return nx_; }
+  int ny() const { return ny_; }
+  void geometry(double *out) const;
+  void set_pressure(const double *p);
+  void solid_fraction(double *out) const;
+
+ private:
+  double xlo_, ylo_, dx_, dy_;
+  int nx_, ny_;
+  double thickness_;
+  std::vector<double> pressure_;    // cell-centred, index j * nx + i
+
+  double drag_local_[3];    // fx, fy, atoms outside, on this rank, last step
+  double drag_total_[3];
+  bool reduced_;
+  int extlist_[3];
+
+  double parse_number(const char *keyword, const char *text);
+  int parse_count(const char *keyword, const char *text);
+  void apply_drag();
+};
+
+}    // namespace LAMMPS_NS
+
+#endif
