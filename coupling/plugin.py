@@ -51,6 +51,11 @@ def plugin_path() -> pathlib.Path:
         "reinstall cavein with 'python3 -m pip install .', which compiles it")
 
 
+def plugin_folder() -> str:
+    """Folder holding the plugin, for the ``lammps.plugins`` entry point of ``lmp``."""
+    return str(plugin_path().parent)
+
+
 def load_plugin(lmp) -> ctypes.CDLL:
     """``plugin load`` cavein into a LAMMPS instance and return the loaded library.
 

@@ -1,0 +1,18 @@
+"""Shared fixtures: a fresh serial LAMMPS instance with cavein's plugin loaded."""
+from __future__ import annotations
+
+import pytest
+
+import coupling  # noqa: F401  (loads libmpi before lammps)
+import lammps
+
+from coupling.plugin import load_plugin
+
+
+@pytest.fixture
+def lmp_with_plugin():
+    """``(lmp, library)``: a quiet LAMMPS instance with the plugin loaded; closed afterwards."""
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    library = load_plugin(lmp)
+    yield lmp, library
+    lmp.close()
