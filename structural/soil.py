@@ -1,0 +1,58 @@
+"""Compression-only radial soil springs at the ring nodes (passive resistance).
+
+A spring pushes back only when the ring moves outward into the soil; it
+counts as active at zero gap, so an unloaded ring starts supported. Its
+stiffness is the subgrade modulus times the node's share of the outer
+surface (arc times ring width). The direction is the reference radial one.
+
+Examples
+--------
+>>> import numpy as np
+>>> from structural.config import RingConfig
+>>> from structural.mesh import RingMesh
+>>> cfg = RingConfig()
+>>> soil = SoilSprings(RingMesh.build(cfg), cfg)
+>>> u = np.zeros(3 * soil.normal.shape[1]); u[0::3] = soil.normal[0] * 1e-4; u[1::3] = soil.normal[1] * 1e-4
+>>> f, k = soil.evaluate(u)
+>>> round(float((f[0::3] * soil.normal[0] + f[1::3] * soil.normal[1]).sum() / (1e-4 * soil.stiffness.sum())), 6)
+1.0
+"""
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+
+from structural.config import RingConfig
+from structural.mesh import RingMesh
+
+
+class SoilSprings:
+    def __init__(self, mesh: RingMesh, config: RingConfig) -> None:
+        g = config.geometry
+        i, j = mesh.elements
+        ds = mesh.node_s[j] - mesh.node_s[i]
+        share = np.zeros(mesh.n_nodes)
+        np.add.at(share, i, 0.5 * ds)
+        np.add.at(share, j, 0.5 * ds)
+        self.stiffness = config.soil.modulus * g.width * share * g.outer_radius / g.centre_radius
+        self.normal = mesh.node_xy / np.linalg.norm(mesh.node_xy, axis=0)
+
+    def evaluate(self, u):
+        """Spring force vector (as internal resistance) and tangent."""
+        ur = u[0::3] * self.normal[0] + u[1::3] * self.normal[1]
+        active = ur >= 0.0
+        k = np.where(active, self.stiffness, 0.0)
+        f = np.zeros_like(u)
+        f[0::3] = k * ur * self.normal[0]
+        f[1::3] = k * ur * self.normal[1]
+        n = u.size
+        nodes = np.arange(self.normal.shape[1])
+        rows, cols, vals = [], [], []
+        for a in range(2):
+            for b in range(2):
+                rows.append(3 * nodes + a)
+                cols.append(3 * nodes + b)
+                vals.append(k * self.normal[a] * self.normal[b])
+        K = sparse.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))),
+                              shape=(n, n))
+        return f, K
