@@ -144,6 +144,8 @@ void FixDarcyDrag::apply_drag()
   const int nlocal = atom->nlocal;
   const double xhi = xlo_ + nx_ * dx_, yhi = ylo_ + ny_ * dy_;
   const double *p = pressure_.data();
+  const double inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
+  const double disk_volume_factor = kPi * thickness_;
 
   double fx_sum = 0.0, fy_sum = 0.0, outside = 0.0;
   for (int a = 0; a < nlocal; ++a) {
@@ -153,15 +155,15 @@ void FixDarcyDrag::apply_drag()
       outside += 1.0;
       continue;
     }
-    const double sx = (xa - xlo_) / dx_ - 0.5, sy = (ya - ylo_) / dy_ - 0.5;
+    const double sx = (xa - xlo_) * inv_dx - 0.5, sy = (ya - ylo_) * inv_dy - 0.5;
     const int i = std::clamp((int) std::floor(sx), 0, nx_ - 2);
     const int j = std::clamp((int) std::floor(sy), 0, ny_ - 2);
     const double tx = sx - i, ty = sy - j;
     const size_t k = (size_t) j * nx_ + i;
     const double p00 = p[k], p10 = p[k + 1], p01 = p[k + nx_], p11 = p[k + nx_ + 1];
-    const double dpdx = ((1.0 - ty) * (p10 - p00) + ty * (p11 - p01)) / dx_;
-    const double dpdy = ((1.0 - tx) * (p01 - p00) + tx * (p11 - p10)) / dy_;
-    const double volume = kPi * radius[a] * radius[a] * thickness_;
+    const double dpdx = ((1.0 - ty) * (p10 - p00) + ty * (p11 - p01)) * inv_dx;
+    const double dpdy = ((1.0 - tx) * (p01 - p00) + tx * (p11 - p10)) * inv_dy;
+    const double volume = disk_volume_factor * radius[a] * radius[a];
     const double fx = -volume * dpdx, fy = -volume * dpdy;
     f[a][0] += fx;
     f[a][1] += fy;

@@ -1,0 +1,15 @@
+"""The runnable examples in the docstrings of the installed modules run and hold."""
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin"]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"{name} has no docstring example"
+    assert result.failed == 0
