@@ -4,7 +4,8 @@ import importlib
 
 import pytest
 
-MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin"]
+MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin", "coupling.disks", "coupling.flow",
+           "coupling.permeability"]
 
 
 @pytest.mark.parametrize("name", MODULES)
