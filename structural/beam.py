@@ -45,21 +45,29 @@ def _internal_work(v, w):
     return w["N"] * d_eps + w["V"] * d_gam + w["M"] * dvt
 
 
+def _parts(f):
+    # plain arrays: DiscreteField arithmetic wraps every intermediate result
+    g, val = np.asarray(f.grad), np.asarray(f.value)
+    return g[0, 0], g[1, 0], val[2], g[2, 0]
+
+
 @BilinearForm
 def _tangent(u, v, w):
-    dux, duy, ut, dut = u.grad[0][0], u.grad[1][0], u.value[2], u.grad[2][0]
-    dvx, dvy, vt, dvt = v.grad[0][0], v.grad[1][0], v.value[2], v.grad[2][0]
+    dux, duy, ut, dut = _parts(u)
+    dvx, dvy, vt, dvt = _parts(v)
+    w = {k: np.asarray(w[k]) for k in ("a1x", "a1y", "a2x", "a2y", "gam", "stretch",
+                                       "Dnn", "Dnm", "Dmm", "GA", "N", "V")}
     a1x, a1y, a2x, a2y = w["a1x"], w["a1y"], w["a2x"], w["a2y"]
-    be_u = dux * a1x + duy * a1y + w["gam"] * ut
-    bg_u = dux * a2x + duy * a2y - w["stretch"] * ut
-    be_v = dvx * a1x + dvy * a1y + w["gam"] * vt
-    bg_v = dvx * a2x + dvy * a2y - w["stretch"] * vt
+    ua1, ua2 = dux * a1x + duy * a1y, dux * a2x + duy * a2y
+    va1, va2 = dvx * a1x + dvy * a1y, dvx * a2x + dvy * a2y
+    be_u = ua1 + w["gam"] * ut
+    bg_u = ua2 - w["stretch"] * ut
+    be_v = va1 + w["gam"] * vt
+    bg_v = va2 - w["stretch"] * vt
     material = (be_v * (w["Dnn"] * be_u + w["Dnm"] * dut) + bg_v * w["GA"] * bg_u
                 + dvt * (w["Dnm"] * be_u + w["Dmm"] * dut))
-    va2, ua2 = dvx * a2x + dvy * a2y, dux * a2x + duy * a2y
-    va1, ua1 = dvx * a1x + dvy * a1y, dux * a1x + duy * a1y
     geometric = (w["N"] * (va2 * ut + ua2 * vt - w["stretch"] * vt * ut)
-                 + w["V"] * (-va1 * ut - ua1 * vt - w["gam"] * vt * ut))
+                 - w["V"] * (va1 * ut + ua1 * vt + w["gam"] * vt * ut))
     return material + geometric
 
 
@@ -102,9 +110,9 @@ class SegmentBeam:
         return dict(a1x=c, a1y=s, a2x=-s, a2y=c, stretch=stretch, gam=gam,
                     eps=stretch - self.reference_stretch, kappa=w.grad[2][0])
 
-    def evaluate(self, u: np.ndarray, state: SectionState) -> BeamEvaluation:
+    def evaluate(self, u: np.ndarray, state: SectionState, secant: bool = False) -> BeamEvaluation:
         k = self.kinematics(u)
-        resp = self.section.response(k["eps"][:, 0], k["kappa"][:, 0], state)
+        resp = self.section.response(k["eps"][:, 0], k["kappa"][:, 0], state, secant)
         V = self.section.ga * k["gam"]
         col = lambda a: np.asarray(a)[:, None]
         fields = dict(a1x=k["a1x"], a1y=k["a1y"], a2x=k["a2x"], a2y=k["a2y"],

@@ -22,9 +22,9 @@ import numpy as np
 @dataclass(frozen=True)
 class ConcreteLaw:
     """Lining (gypsum/concrete): parabola to the strength, linear softening to a
-    residual in compression; linear to a small tensile strength, softening to
-    zero at ten times the cracking strain. Unloading is secant (to the origin),
-    so damage is remembered through the extreme strains reached.
+    residual in compression, with secant unloading (to the origin) so crushing
+    is remembered through the most compressive strain reached; in tension a
+    smooth cap at the small tensile strength, without memory.
     """
 
     strength: float
@@ -60,26 +60,18 @@ class ConcreteLaw:
         return s, d
 
     def _tension(self, e):
-        """Envelope for e >= 0."""
+        """Tension, history-free: ``ft tanh(E e / ft)``, smooth so cracking never
+        switches branch inside a Newton iteration; cracks close on unloading."""
         ft = self.tensile_ratio * self.strength
-        E = self.modulus
-        et = ft / E if ft > 0 else 0.0
-        eu = 10.0 * et
-        s = np.zeros_like(e)
-        d = np.zeros_like(e)
         if ft <= 0:
-            return s, d
-        pre = e <= et
-        s[pre] = E * e[pre]
-        d[pre] = E
-        soft = (~pre) & (e < eu)
-        s[soft] = ft * (eu - e[soft]) / (eu - et)
-        d[soft] = -ft / (eu - et)
-        return s, d
+            return np.zeros_like(e), np.zeros_like(e)
+        x = self.modulus * e / ft
+        return ft * np.tanh(x), self.modulus / np.cosh(np.minimum(x, 300.0)) ** 2
 
-    def stress(self, e, e_min, e_max):
+    def stress(self, e, e_min, e_max, secant: bool = False):
         """Stress, tangent and updated extremes for strain ``e`` given committed
-        extremes ``e_min <= 0 <= e_max``."""
+        extremes ``e_min <= 0 <= e_max``. With ``secant`` the slope returned is
+        the secant ``sigma / e`` (always >= 0), for a robust fallback iteration."""
         e = np.asarray(e, dtype=float)
         s = np.empty_like(e)
         d = np.empty_like(e)
@@ -94,13 +86,10 @@ class ConcreteLaw:
         s[sec] = k * e[sec]
         d[sec] = k
         ten = ~comp
-        env = ten & (e >= e_max)
-        s[env], d[env] = self._tension(e[env])
-        sec = ten & ~env
-        ref, _ = self._tension(np.maximum(e_max[sec], 1e-30))
-        k = np.where(e_max[sec] > 0, ref / np.maximum(e_max[sec], 1e-30), self.modulus)
-        s[sec] = k * e[sec]
-        d[sec] = k
+        s[ten], d[ten] = self._tension(e[ten])
+        if secant:
+            nz = np.abs(e) > 1e-14
+            d = np.where(nz, s / np.where(nz, e, 1.0), self.modulus)
         return s, d, new_min, new_max
 
     def crushed(self, e_min):

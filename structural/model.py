@@ -95,6 +95,7 @@ class RingModel:
         self.joints = JointSprings(self.mesh, config) if config.joints.model == "springs" else None
         self.follower = config.loading.follower
         self.gravity = config.loading.self_weight
+        self.evaluations = 0
         self._build_map(support_deg)
 
     def _build_map(self, support_deg: float) -> None:
@@ -131,9 +132,12 @@ class RingModel:
         return ModelState(self.beam.initial_state(),
                           None if self.joints is None else self.joints.initial_state(), [])
 
-    def evaluate(self, u, state: ModelState, base: LoadLevel, target: LoadLevel, lam: float) -> Evaluation:
-        """Reduced residual, tangent and d(load)/d(lam) at full displacement ``u``."""
-        beam = self.beam.evaluate(u, state.section)
+    def evaluate(self, u, state: ModelState, base: LoadLevel, target: LoadLevel, lam: float,
+                 secant: bool = False) -> Evaluation:
+        """Reduced residual, tangent and d(load)/d(lam) at full displacement ``u``
+        (``secant``: lining layers contribute their secant instead of tangent slope)."""
+        self.evaluations += 1
+        beam = self.beam.evaluate(u, state.section, secant)
         r = beam.residual.copy()
         K = beam.tangent
         jev = None

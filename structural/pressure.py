@@ -20,6 +20,7 @@ Examples
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 from skfem import BilinearForm, LinearForm
 
 from structural.config import RingConfig
@@ -39,7 +40,12 @@ def _follower_stiffness(u, v, w):
 
 
 class PressureLoad:
-    """Earth pressure and self-weight on the ring mesh."""
+    """Earth pressure and self-weight on the ring mesh.
+
+    The line load is linear in the 12 sector pressures and, for a follower
+    load, linear in ``u'``; both are assembled once per sector (hat function
+    of the periodic interpolation) and combined by the sector values.
+    """
 
     def __init__(self, mesh: RingMesh, config: RingConfig) -> None:
         self.mesh = mesh
@@ -52,25 +58,37 @@ class PressureLoad:
         ds = mesh.node_s[j] - mesh.node_s[i]
         chord = (mesh.node_xy[:, j] - mesh.node_xy[:, i]) / ds
         nq = s.shape[1]
-        self.chord = [np.repeat(chord[c][:, None], nq, axis=1) for c in range(2)]
+        rx, ry = (np.repeat(chord[c][:, None], nq, axis=1) for c in range(2))
         weight = config.lining.density * config.loading.gravity * g.width * g.thickness
-        self.gravity = -weight if config.loading.self_weight else 0.0
-
-    def line_pressure(self, sector_pressure) -> np.ndarray:
-        return LoadState(0, sector_pressure).pressure_at(self.angle) * self.scale
-
-    def _tangent(self, u):
-        w = self.mesh.basis_load.interpolate(u)
-        return self.chord[0] + w.grad[0][0], self.chord[1] + w.grad[1][0]
-
-    def force(self, u, sector_pressure, follower: bool, gravity: bool = False) -> np.ndarray:
-        """External force vector (pressure, plus self-weight if ``gravity``)."""
-        p = self.line_pressure(sector_pressure)
-        rx, ry = self._tangent(u) if follower else self.chord
-        gy = np.full_like(p, self.gravity if gravity else 0.0)
-        return _line_load.assemble(self.mesh.basis_load, p=p, rx=rx, ry=ry, gy=gy)
+        zero = np.zeros_like(s)
+        self.gravity_force = _line_load.assemble(basis, p=zero, rx=rx, ry=ry, gy=zero - weight)
+        forces, rows, cols, data = [], [], [], []
+        for k in range(12):
+            hat = LoadState(0, np.eye(12)[k]).pressure_at(self.angle) * self.scale
+            forces.append(_line_load.assemble(basis, p=hat, rx=rx, ry=ry, gy=zero))
+            K = _follower_stiffness.assemble(basis, p=hat).tocoo()
+            rows.append(K.row); cols.append(K.col); data.append((k, K.data))
+        self.sector_force = np.array(forces).T
+        r, c = np.concatenate(rows), np.concatenate(cols)
+        n = mesh.n_dofs
+        key, inverse = np.unique(r.astype(np.int64) * n + c, return_inverse=True)
+        table = np.zeros((key.size, 12))
+        start = 0
+        for k, d in data:
+            np.add.at(table[:, k], inverse[start:start + d.size], d)
+            start += d.size
+        self._rows, self._cols, self._table = key // n, key % n, table
 
     def stiffness(self, sector_pressure):
         """d(force)/du of the follower pressure (not symmetric element by element)."""
-        p = self.line_pressure(sector_pressure)
-        return _follower_stiffness.assemble(self.mesh.basis_load, p=p)
+        n = self.mesh.n_dofs
+        return sparse.csr_matrix((self._table @ np.asarray(sector_pressure, float),
+                                  (self._rows, self._cols)), shape=(n, n))
+
+    def force(self, u, sector_pressure, follower: bool, gravity: bool = False) -> np.ndarray:
+        """External force vector (pressure, plus self-weight if ``gravity``)."""
+        p = np.asarray(sector_pressure, float)
+        f = self.sector_force @ p
+        if follower:
+            f = f + self.stiffness(p) @ u
+        return f + self.gravity_force if gravity else f

@@ -58,7 +58,7 @@ class ElasticSection:
         z = np.zeros((n, 0))
         return SectionState(z, z.copy(), z.copy())
 
-    def response(self, eps, kappa, state: SectionState) -> SectionResponse:
+    def response(self, eps, kappa, state: SectionState, secant: bool = False) -> SectionResponse:
         one = np.ones_like(eps)
         return SectionResponse(self.ea * eps, self.ei * kappa, self.ea * one,
                                0.0 * one, self.ei * one, state)
@@ -84,9 +84,9 @@ class LayeredSection:
         return SectionState(np.zeros((n, self.z_c.size)), np.zeros((n, self.z_c.size)),
                             np.zeros((n, self.z_s.size)))
 
-    def response(self, eps, kappa, state: SectionState) -> SectionResponse:
+    def response(self, eps, kappa, state: SectionState, secant: bool = False) -> SectionResponse:
         ec = eps[:, None] - self.z_c[None, :] * kappa[:, None]
-        sc, dc, emin, emax = self.concrete.stress(ec, state.e_min, state.e_max)
+        sc, dc, emin, emax = self.concrete.stress(ec, state.e_min, state.e_max, secant)
         es = eps[:, None] - self.z_s[None, :] * kappa[:, None]
         ss, ds, ep = self.steel.stress(es, state.steel_plastic)
         ac, zc, as_, zs = self.a_c, self.z_c, self.a_s, self.z_s

@@ -54,24 +54,44 @@ def _solve(K, r):
     return x if np.all(np.isfinite(x)) else None
 
 
-def newton(model: RingModel, u, state, base, target, lam, tol=1e-10, max_iter=30):
-    """Equilibrium at fixed ``lam`` from the guess ``u``; returns (u, evaluation) or None."""
+def newton(model: RingModel, u, state, base, target, lam, tol=1e-10, max_iter=30,
+           secant: bool = False):
+    """Equilibrium at fixed ``lam`` from the guess ``u``; returns (u, evaluation) or None.
+
+    With ``secant`` the lining enters the iteration matrix with its secant
+    slope (a fallback that converges linearly where the consistent tangent
+    cycles between cracking and unloading branches).
+
+    A step that overshoots along its direction (the directional residual
+    ``dq . r`` keeps more than half its size or flips hard) is cut back by a
+    secant line search: the spring contacts and the cracking lining make the
+    residual piecewise smooth, and full steps can cycle between two states.
+    """
     scale = model.mesh.radius
     e0 = None
     u = u.copy()
+    ev = model.evaluate(u, state, base, target, lam, secant)
     for _ in range(max_iter):
-        ev = model.evaluate(u, state, base, target, lam)
         dq = _solve(ev.tangent, -ev.residual)
         if dq is None:
             return None
         du = model.T @ dq
-        energy = abs(float(dq @ ev.residual))
-        e0 = energy if e0 is None else e0
-        u += du
         if np.abs(du).max() > 0.5 * scale:
             return None
+        s0 = float(dq @ ev.residual)
+        energy = abs(s0)
+        e0 = energy if e0 is None else e0
+        trial = model.evaluate(u + du, state, base, target, lam, secant)
         if energy <= tol * e0 or np.abs(du).max() < 1e-12 * scale:
-            return u, model.evaluate(u, state, base, target, lam)
+            return u + du, (model.evaluate(u + du, state, base, target, lam) if secant else trial)
+        s1 = float(dq @ trial.residual)
+        if abs(s1) > 0.5 * abs(s0) and s1 != s0:
+            alpha = min(max(s0 / (s0 - s1), 0.1), 1.0)
+            if alpha < 1.0:
+                du = alpha * du
+                trial = model.evaluate(u + du, state, base, target, lam, secant)
+        u = u + du
+        ev = trial
     return None
 
 
@@ -140,8 +160,8 @@ def follow_path(model: RingModel, u, state: ModelState, base: LoadLevel, target:
         dlam = min(dlam, 1.0 - lam)
         guess = u if last_dq is None else u + last_dq * (dlam / max(last_dlam, 1e-300))
         out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter)
-        if out is None and last_dq is not None:
-            out = newton(model, u, state, base, target, lam + dlam, tol, max_iter)
+        if out is None:
+            out = newton(model, guess, state, base, target, lam + dlam, tol, 4 * max_iter, secant=True)
         if out is None:
             dlam *= 0.5
             if dlam < sc.min_step:
