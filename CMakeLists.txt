@@ -16,3 +16,6 @@ endif()
 message(STATUS "LAMMPS/MPI headers: ${CAVEIN_HEADER_DIRS}")
 
 add_subdirectory(plugin)
+
+# The decks travel inside the package so that an installed cavein finds them.
+install(DIRECTORY lammps_inputs/ DESTINATION coupling/lammps_inputs)

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import pathlib
 import sys
 
 import coupling
@@ -11,6 +12,16 @@ def _plugin_path(args: argparse.Namespace) -> int:
     from coupling.plugin import plugin_path
 
     print(plugin_path())
+    return 0
+
+
+def _demo(args: argparse.Namespace) -> int:
+    from coupling.demo import HeaveDemo, run_demo
+
+    demo = HeaveDemo(disks=args.disks)
+    result = run_demo(demo, args.out, progress=not args.quiet)
+    print(f"critical gradient: measured {result.critical_gradient}, expected "
+          f"{result.critical_gradient_expected:.3f} (rho_s/rho_w - 1); outputs in {args.out}")
     return 0
 
 
@@ -26,6 +37,14 @@ def build_parser() -> argparse.ArgumentParser:
         "plugin-path",
         help="print the absolute path of the installed LAMMPS plugin (for 'plugin load' in a deck)")
     path.set_defaults(func=_plugin_path)
+
+    demo = commands.add_parser(
+        "demo", help="small two-way coupled DEM-Darcy demo: upward seepage lifts a bed (about 2 min)")
+    demo.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/demo"),
+                      help="output folder (default runs/demo)")
+    demo.add_argument("--disks", type=int, default=900, help="number of disks (default 900, >= 50)")
+    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    demo.set_defaults(func=_demo)
     return parser
 
 
