@@ -2,6 +2,9 @@
 add_library(caveinplugin MODULE
   caveinplugin.cpp
   fix_darcy_drag.cpp
+  pair_linear_contactbond.cpp
+  fix_contact_history.cpp
+  fix_bond_contacts.cpp
   disk_cell_overlap.cpp)
 
 target_include_directories(caveinplugin PRIVATE ${CAVEIN_HEADER_DIRS})

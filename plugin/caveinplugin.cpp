@@ -3,7 +3,12 @@
 
 #include "lammpsplugin.h"
 
+#include "fix_bond_contacts.h"
+#include "fix_contact_history.h"
 #include "fix_darcy_drag.h"
+#include "atom.h"
+#include "force.h"
+#include "pair_linear_contactbond.h"
 #include "lammps.h"
 #include "modify.h"
 
@@ -32,6 +37,21 @@ int find_darcy_fix(void *handle, const char *fix_id, FixDarcyDrag **out)
   return OK;
 }
 
+Pair *linear_contactbond_creator(LAMMPS *lmp)
+{
+  return new PairLinearContactBond(lmp);
+}
+
+Fix *bond_contacts_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixBondContacts(lmp, argc, argv);
+}
+
+Fix *contact_history_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixContactHistory(lmp, argc, argv);
+}
+
 }    // namespace
 
 #define CAVEIN_EXPORT extern "C" __attribute__((visibility("default")))
@@ -48,6 +68,23 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.author = "cavein developers";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &darcy_drag_creator;
   plugin.handle = handle;
+  (*register_style)(&plugin, lmp);
+
+  plugin.style = "pair";
+  plugin.name = "linear/contactbond";
+  plugin.info = "cavein: 2D linear contact model with PFC-style linear contact bonds";
+  plugin.creator.v1 = (lammpsplugin_factory1 *) &linear_contactbond_creator;
+  (*register_style)(&plugin, lmp);
+
+  plugin.style = "fix";
+  plugin.name = "bond/contacts";
+  plugin.info = "cavein: bond the touching disks of a group for pair linear/contactbond";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &bond_contacts_creator;
+  (*register_style)(&plugin, lmp);
+
+  plugin.name = FixContactHistory::STYLE;
+  plugin.info = "cavein: contact and bond records of pair linear/contactbond (internal)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &contact_history_creator;
   (*register_style)(&plugin, lmp);
 }
 
@@ -85,4 +122,30 @@ CAVEIN_EXPORT int cavein_darcy_solid_fraction(void *lmp, const char *fix_id, dou
   if (nx != fix->nx() || ny != fix->ny()) return SIZE_MISMATCH;
   fix->solid_fraction(out);
   return OK;
+}
+
+// Contact records held by this rank's atoms (both atoms of a pair hold one): partner IDs,
+// normal force (compression > 0) and shear force on the lower-ID atom, bonded flag.
+// Returns the number of records, filling at most `capacity`; -1 if there are none because
+// pair linear/contactbond never ran. Not collective.
+CAVEIN_EXPORT int cavein_contact_records(void *handle, int capacity, int *itag, int *jtag,
+                                         double *fn, double *fs, int *bonded)
+{
+  auto *lmp = static_cast<LAMMPS *>(handle);
+  auto *hist = dynamic_cast<FixContactHistory *>(lmp->modify->get_fix_by_id(FixContactHistory::ID));
+  if (!hist) return -1;
+  const int nlocal = lmp->atom->nlocal;
+  const tagint *tag = lmp->atom->tag;
+  int n = 0;
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < hist->count(i); ++k, ++n) {
+      if (n >= capacity) continue;
+      const double *rec = hist->record(i, k);
+      itag[n] = (int) tag[i];
+      jtag[n] = (int) hist->partner(i, k);
+      fn[n] = rec[FixContactHistory::FN];
+      fs[n] = rec[FixContactHistory::FS];
+      bonded[n] = rec[FixContactHistory::STATE] == 1.0;
+    }
+  return n;
 }

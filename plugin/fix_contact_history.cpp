@@ -1,0 +1,224 @@
+#include "fix_contact_history.h"
+
+#include "atom.h"
+#include "comm.h"
+#include "error.h"
+#include "memory.h"
+
+#include <algorithm>
+#include <cstdlib>
+#include <cstring>
+#include <mpi.h>
+
+using namespace LAMMPS_NS;
+
+// Arguments: ID all CAVEIN_CONTACT_HISTORY maxpartners. Created by pair linear/contactbond.
+FixContactHistory::FixContactHistory(LAMMPS *lmp, int narg, char **arg) :
+    Fix(lmp, narg, arg), maxpartners_(0), npartner_(nullptr), partner_(nullptr),
+    values_(nullptr), created_(0.0), stale_(true), totals_{}
+{
+  if (narg != 4) error->all(FLERR, "Fix {} is internal to pair linear/contactbond", STYLE);
+  maxpartners_ = std::atoi(arg[3]);
+  if (maxpartners_ < 1) error->all(FLERR, "Fix {}: maxpartners must be >= 1", STYLE);
+
+  restart_global = 1;
+  restart_peratom = 1;
+  create_attribute = 1;
+  vector_flag = 1;
+  size_vector = 7;
+  global_freq = 1;
+  extvector = 0;
+  maxexchange = 1 + maxpartners_ * (1 + NFIELD);
+
+  FixContactHistory::grow_arrays(atom->nmax);
+  atom->add_callback(Atom::GROW);
+  atom->add_callback(Atom::RESTART);
+  for (int i = 0; i < atom->nmax; ++i) npartner_[i] = 0;
+}
+
+FixContactHistory::~FixContactHistory()
+{
+  if (copymode) return;
+  atom->delete_callback(id, Atom::GROW);
+  atom->delete_callback(id, Atom::RESTART);
+  memory->destroy(npartner_);
+  memory->destroy(partner_);
+  memory->destroy(values_);
+}
+
+int FixContactHistory::add(int i, tagint partner)
+{
+  const int k = npartner_[i];
+  if (k == maxpartners_)
+    error->one(FLERR,
+               "Atom {} has more than {} contacts or bonds: raise the maxpartners keyword "
+               "of pair_style linear/contactbond",
+               atom->tag[i], maxpartners_);
+  partner_[i][k] = partner;
+  std::fill(values_[i] + k * NFIELD, values_[i] + (k + 1) * NFIELD, 0.0);
+  npartner_[i] = k + 1;
+  return k;
+}
+
+void FixContactHistory::sweep()
+{
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  for (int i = 0; i < nlocal; ++i) {
+    int kept = 0;
+    for (int k = 0; k < npartner_[i]; ++k) {
+      double *rec = values_[i] + k * NFIELD;
+      if (rec[TOUCHED] == 0.0) {
+        // A bond whose pair left the neighbor list stretched past the skin: it cannot
+        // be evaluated any more, so it is counted as broken.
+        if (rec[STATE] == 1.0 && tag[i] < partner_[i][k]) lost += 1.0;
+        continue;
+      }
+      rec[TOUCHED] = 0.0;
+      if (kept != k) {
+        partner_[i][kept] = partner_[i][k];
+        std::copy(rec, rec + NFIELD, values_[i] + kept * NFIELD);
+      }
+      ++kept;
+    }
+    npartner_[i] = kept;
+  }
+  stale_ = true;
+}
+
+void FixContactHistory::reduce()
+{
+  const int nlocal = atom->nlocal;
+  const tagint *tag = atom->tag;
+  double local[6] = {0.0, 0.0, broken_tension, broken_shear, lost, 0.0};
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < npartner_[i]; ++k) {
+      if (tag[i] > partner_[i][k]) continue;
+      if (values_[i][k * NFIELD + STATE] == 1.0)
+        local[1] += 1.0;
+      else
+        local[5] += 1.0;
+    }
+  double global[6];
+  MPI_Allreduce(local, global, 6, MPI_DOUBLE, MPI_SUM, world);
+  totals_[0] = created_;
+  totals_[1] = global[1];
+  totals_[2] = created_ - global[1];
+  totals_[3] = global[2];
+  totals_[4] = global[3];
+  totals_[5] = global[4];
+  totals_[6] = global[5];
+  stale_ = false;
+}
+
+// created, intact, broken (= created - intact), broken in tension, in shear, lost beyond
+// the neighbor cutoff, frictional contacts. A collective call.
+double FixContactHistory::compute_vector(int n)
+{
+  if (stale_) reduce();
+  return totals_[n];
+}
+
+void FixContactHistory::write_restart(FILE *fp)
+{
+  if (comm->me != 0) return;
+  const int size = sizeof(double);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(&created_, sizeof(double), 1, fp);
+}
+
+void FixContactHistory::restart(char *buf)
+{
+  created_ = reinterpret_cast<const double *>(buf)[0];
+  stale_ = true;
+}
+
+double FixContactHistory::memory_usage()
+{
+  return (double) atom->nmax * (sizeof(int) + maxpartners_ * (sizeof(tagint) + NFIELD * sizeof(double)));
+}
+
+void FixContactHistory::grow_arrays(int nmax)
+{
+  memory->grow(npartner_, nmax, "contact_history:npartner");
+  memory->grow(partner_, nmax, maxpartners_, "contact_history:partner");
+  memory->grow(values_, nmax, maxpartners_ * NFIELD, "contact_history:values");
+}
+
+void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
+{
+  npartner_[j] = npartner_[i];
+  std::copy(partner_[i], partner_[i] + npartner_[i], partner_[j]);
+  std::copy(values_[i], values_[i] + npartner_[i] * NFIELD, values_[j]);
+}
+
+void FixContactHistory::set_arrays(int i)
+{
+  npartner_[i] = 0;
+}
+
+int FixContactHistory::pack_exchange(int i, double *buf)
+{
+  int m = 0;
+  buf[m++] = ubuf(npartner_[i]).d;
+  for (int k = 0; k < npartner_[i]; ++k) {
+    buf[m++] = ubuf(partner_[i][k]).d;
+    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[i][k * NFIELD + v];
+  }
+  return m;
+}
+
+int FixContactHistory::unpack_exchange(int i, double *buf)
+{
+  int m = 0;
+  npartner_[i] = (int) ubuf(buf[m++]).i;
+  for (int k = 0; k < npartner_[i]; ++k) {
+    partner_[i][k] = (tagint) ubuf(buf[m++]).i;
+    for (int v = 0; v < NFIELD; ++v) values_[i][k * NFIELD + v] = buf[m++];
+  }
+  return m;
+}
+
+// Restart layout per atom: total count (this value included), npartner, then per record
+// the partner ID and the fields. IDs are stored as doubles, exact below 2^53.
+int FixContactHistory::pack_restart(int i, double *buf)
+{
+  int m = 1;
+  buf[m++] = npartner_[i];
+  for (int k = 0; k < npartner_[i]; ++k) {
+    buf[m++] = (double) partner_[i][k];
+    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[i][k * NFIELD + v];
+  }
+  buf[0] = m;
+  return m;
+}
+
+void FixContactHistory::unpack_restart(int i, int nth)
+{
+  double **extra = atom->extra;
+  int m = 0;
+  for (int n = 0; n < nth; ++n) m += static_cast<int>(extra[i][m]);
+  ++m;
+  const int count = static_cast<int>(extra[i][m++]);
+  if (count > maxpartners_)
+    error->one(FLERR,
+               "Restart holds {} contact records for atom {} but maxpartners is {}: raise the "
+               "maxpartners keyword of pair_style linear/contactbond",
+               count, atom->tag[i], maxpartners_);
+  npartner_[i] = count;
+  for (int k = 0; k < count; ++k) {
+    partner_[i][k] = (tagint) extra[i][m++];
+    for (int v = 0; v < NFIELD; ++v) values_[i][k * NFIELD + v] = extra[i][m++];
+    values_[i][k * NFIELD + TOUCHED] = 0.0;
+  }
+}
+
+int FixContactHistory::size_restart(int i)
+{
+  return 2 + npartner_[i] * (1 + NFIELD);
+}
+
+int FixContactHistory::maxsize_restart()
+{
+  return 2 + maxpartners_ * (1 + NFIELD);
+}
