@@ -211,7 +211,7 @@ class Solver:
     load_steps: int = 4
     max_iterations: int = 30
     tolerance: float = 1e-10
-    min_step: float = 1e-4
+    min_step: float = 1e-3
     arc_length_steps: int = 60
     collapse_convergence_ratio: float = 0.25
     dynamic_moments: tuple[int, ...] = ()

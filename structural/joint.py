@@ -7,8 +7,10 @@ depth ``z`` is ``delta0 - z * rho`` where ``delta0 = (uB - uA) . a1(psi)`` and
 ``rho = 2 sin((thB - thA)/2)``; the slip ``(uB - uA) . a2(psi)`` meets a
 linear shear spring. Compression springs crush (perfectly plastic) at the
 lining strength times their area; the bolt yields at its yield force. A
-joint is a plastic hinge once no compression spring is left elastic and at
-least one has crushed.
+joint is a hinge once its rotational stiffness at constant axial force has
+dropped below 2 % of the closed joint's: the compression zone has crushed
+down to one line of springs (plastic hinge) or the joint rocks on its edge
+with the bolt yielded or slack.
 
 Examples
 --------
@@ -46,6 +48,7 @@ class JointEvaluation:
     moment: np.ndarray
     rotation: np.ndarray
     hinge: np.ndarray
+    crushed: np.ndarray
     state: JointState
 
 
@@ -94,6 +97,7 @@ class JointSprings:
         self.k_bolt = j.bolt_stiffness
         self.bolt_yield = j.bolt_yield
         self.k_shear = j.shear_stiffness
+        self.rotational_stiffness = float(self.k @ self.z ** 2)
         self.pairs = mesh.joint_pairs
         self.phi = -np.radians(mesh.joint_angles)
         self.angles = mesh.joint_angles
@@ -165,7 +169,9 @@ class JointSprings:
         tangent = sparse.csr_matrix((kmat.ravel(), (rows.ravel(), cols.ravel())),
                                     shape=(self.n_dofs, self.n_dofs))
         crushed = state.crushed | crushing
-        elastic = (k > 0).any(axis=1)
-        hinge = crushed.any(axis=1) & ~elastic
-        return JointEvaluation(residual, tangent, -fn, -fm, rho, hinge,
+        # rotational stiffness at constant axial force: zero once the contact is a
+        # single line (rocking about an edge, or what is left after crushing)
+        condensed = k2 - np.where(k0 > 0, k1 ** 2 / np.where(k0 > 0, k0, 1.0), 0.0)
+        hinge = condensed < 0.02 * self.rotational_stiffness
+        return JointEvaluation(residual, tangent, -fn, -fm, rho, hinge, crushed.any(axis=1),
                                JointState(closure, bolt_set, crushed))

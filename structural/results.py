@@ -8,7 +8,7 @@ the invert is positive).
 
 Examples
 --------
->>> rec = MomentRecord(1, 0.02, 1.0, [], False, True, 1.0, "static", 0.02, "", [])
+>>> rec = MomentRecord(1, 0.02, 1.0, [], [], False, True, 1.0, "static", 0.02, "", [])
 >>> RingResult([rec], None).to_dict()["moments"][0]["convergence_mm"]
 0.02
 """
@@ -34,12 +34,17 @@ class NodeRecord:
 
 @dataclass(frozen=True)
 class MomentRecord:
-    """State of the ring at the end of one load moment."""
+    """State of the ring at the end of one load moment.
+
+    ``hinges``: plastic hinges (crushed joints, crushed sections) in the order
+    they formed; ``open_joints``: joints rocking on an edge without crushing.
+    """
 
     moment: int
     convergence_mm: float
     convergence_prototype_mm: float
     hinges: list
+    open_joints: list
     collapsed: bool
     analysed: bool
     load_factor: float

@@ -48,7 +48,8 @@ class _Monitor:
         if abs(c) > self.limit:
             self.reason = f"convergence ran away past {self.limit * 1e3:.3g} mm"
         elif len(self.hinges.angles) >= 4 and self.model.soil is None:
-            self.reason = f"mechanism: {len(self.hinges.angles)} hinges and no soil springs"
+            self.reason = (f"mechanism: {len(self.hinges.plastic)} plastic hinges and "
+                           f"{len(self.hinges.open_joints)} open joints, no soil springs")
         return bool(self.reason)
 
 
@@ -66,7 +67,7 @@ def analyse(config: RingConfig, table: LoadTable, model: RingModel | None = None
     for load in table.states:
         if collapse_moment is not None:
             c = convergence(model.mesh, u)
-            records.append(MomentRecord(load.moment, c * 1e3, c * 1e3 * ratio, list(hinges.angles),
+            records.append(MomentRecord(load.moment, c * 1e3, c * 1e3 * ratio, hinges.plastic, hinges.open_joints,
                                         True, False, 0.0, "none", c * 1e3,
                                         f"ring collapsed at moment {collapse_moment}",
                                         node_records(model, ev, u)))
@@ -100,7 +101,7 @@ def analyse(config: RingConfig, table: LoadTable, model: RingModel | None = None
                                   f"no equilibrium beyond load factor {path.lam:.3f} (singular tangent)")
         collapsed = bool(monitor.reason)
         c = convergence(model.mesh, u)
-        records.append(MomentRecord(load.moment, c * 1e3, c * 1e3 * ratio, list(hinges.angles),
+        records.append(MomentRecord(load.moment, c * 1e3, c * 1e3 * ratio, hinges.plastic, hinges.open_joints,
                                     collapsed, True, float(lam), "dynamic" if dynamic else "static",
                                     max(monitor.peak, abs(c)) * 1e3, monitor.reason,
                                     node_records(model, ev, u)))

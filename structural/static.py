@@ -161,7 +161,7 @@ def follow_path(model: RingModel, u, state: ModelState, base: LoadLevel, target:
         guess = u if last_dq is None else u + last_dq * (dlam / max(last_dlam, 1e-300))
         out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter)
         if out is None:
-            out = newton(model, guess, state, base, target, lam + dlam, tol, 4 * max_iter, secant=True)
+            out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter, secant=True)
         if out is None:
             dlam *= 0.5
             if dlam < sc.min_step:

@@ -1,0 +1,65 @@
+"""Bad input fails early with a ValueError naming the parameter and its range."""
+import numpy as np
+import pytest
+
+from structural.config import Joints, Layout, RingConfig, Soil
+from structural.loads import LoadTable
+from structural.model import RingModel
+from structural.tomlconfig import parse_config, read_config
+
+
+def test_joint_angles_must_sum_to_360():
+    with pytest.raises(ValueError, match=r"layout.segments_deg must sum to 360"):
+        Layout((16.0, 65.0, 65.0, 84.0, 65.0, 60.0))
+    with pytest.raises(ValueError, match=r"segments_deg must sum to 360"):
+        parse_config({"layout": {"segments_deg": [90, 90, 90]}})
+
+
+def test_load_table_needs_12_angles_per_moment(tmp_path):
+    rows = [(1, a, 5.0) for a in range(0, 360, 30)] + [(2, a, 5.0) for a in range(0, 330, 30)]
+    path = tmp_path / "loads.csv"
+    path.write_text("moment,angle_deg,pressure_kPa\n" + "".join(f"{m},{a},{p}\n" for m, a, p in rows))
+    with pytest.raises(ValueError, match=r"moment 2 must give angle_deg 0, 30, \.\.\., 330"):
+        LoadTable.read_csv(path)
+
+
+def test_load_table_needs_its_columns(tmp_path):
+    path = tmp_path / "loads.csv"
+    path.write_text("moment,angle,pressure\n1,0,5\n")
+    with pytest.raises(ValueError, match="moment,angle_deg,pressure_kPa"):
+        LoadTable.read_csv(path)
+
+
+@pytest.mark.parametrize("section, key, value, message", [
+    ("soil", "modulus_MPa_per_m", -1.0, r"soil.modulus_MPa_per_m .* must be >= 0"),
+    ("joints", "contact_stiffness_MPa_per_mm", -5.0, r"joints.contact_stiffness_MPa_per_mm .* must be > 0"),
+    ("joints", "bolt_stiffness_N_per_mm", -1.0, r"joints.bolt_stiffness_N_per_mm .* must be >= 0"),
+    ("lining", "elastic_modulus_MPa", 0.0, r"lining.elastic_modulus_MPa .* must be > 0"),
+])
+def test_negative_stiffness_is_rejected(section, key, value, message):
+    with pytest.raises(ValueError, match=message):
+        parse_config({section: {key: value}})
+
+
+def test_unknown_key_is_named(tmp_path):
+    path = tmp_path / "ring.toml"
+    path.write_text("[soil]\nspring_modulus = 3.0\n")
+    with pytest.raises(ValueError, match=r"unknown key 'soil.spring_modulus'"):
+        read_config(path)
+    with pytest.raises(ValueError, match=r"unknown section \[soils\]"):
+        parse_config({"soils": {}})
+
+
+def test_errors_come_before_any_solve():
+    # the model is built (and checked) before anything is solved
+    with pytest.raises(ValueError, match=r"joints.contact_height must be in \(0, thickness"):
+        RingModel(RingConfig(joints=Joints(contact_height=0.01)))
+    with pytest.raises(ValueError, match=r"soil.modulus must be >= 0"):
+        Soil(modulus=-1.0)
+
+
+def test_example_configs_read(tmp_path):
+    from pathlib import Path
+    for path in sorted(Path(__file__).parents[1].joinpath("examples", "ring").glob("*.toml")):
+        cfg = read_config(path)
+        assert np.isclose(sum(cfg.layout.segments_deg), 360.0)
