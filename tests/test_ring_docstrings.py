@@ -1,0 +1,17 @@
+"""The runnable examples in the docstrings of the structural modules run and hold."""
+import doctest
+import importlib
+
+import pytest
+
+MODULES = ["structural." + m for m in (
+    "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
+    "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli")]
+
+
+@pytest.mark.parametrize("name", MODULES)
+def test_docstring_examples(name):
+    module = importlib.import_module(name)
+    result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"{name} has no docstring example"
+    assert result.failed == 0
