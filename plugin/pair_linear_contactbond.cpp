@@ -209,7 +209,9 @@ void PairLinearContactBond::compute(int eflag, int vflag)
   const tagint *tag = atom->tag;
   const int *type = atom->type;
   const int nlocal = atom->nlocal;
-  const double dt = update->dt;
+  // The set-up force computation of a run evaluates the state without advancing time,
+  // so it must not advance the shear displacement either (or every run start would).
+  const double dt = update->setupflag ? 0.0 : update->dt;
   FixContactHistory &hist = *history_;
 
   const int inum = list->inum;
