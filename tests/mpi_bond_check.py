@@ -31,7 +31,7 @@ comm.Barrier()
 
 lmp = lammps.lammps(comm=comm, cmdargs=["-log", "none", "-screen", "none", "-nocite"])
 library = load_plugin(lmp)
-top = (rows - 2) * np.sqrt(3) / 2 * pitch + 0.5 * pitch
+width = (columns + 2) * pitch
 lmp.commands_string(DECK_HEAD + f"""
 processors * 1 1
 newton off
@@ -40,14 +40,24 @@ pair_style linear/contactbond
 pair_coeff * * damping 0.2
 neighbor 0.0003 bin
 timestep 2e-7
-region base block INF INF INF {2.2 * pitch} INF INF
-region lid block INF INF {top + pitch} INF INF INF
-group base region base
-group lid region lid
+region grip_left block INF {0.25 * width} INF INF INF INF
+region grip_right block {0.75 * width} INF INF INF INF INF
+region left block INF {0.5 * width} INF INF INF INF
+group base region grip_left
+group lid region grip_right
+group left region left
+group right subtract all left
 group free subtract all base lid
-fix glue all bond/contacts tolerance 0.08 tensile 20 shear 20
+# Strong bonds within each half, weak ones across the middle, where the two ranks meet:
+# the crack runs through the bonds that cross ranks.
+fix glue_left left bond/contacts tolerance 0.08 tensile 50 shear 50
+fix glue_right right bond/contacts tolerance 0.08 tensile 50 shear 50
 run 0
-unfix glue
+unfix glue_left
+unfix glue_right
+fix glue_middle all bond/contacts tolerance 0.08 tensile 8 shear 8
+run 0
+unfix glue_middle
 """)
 
 
@@ -67,12 +77,11 @@ start = [r for part in gather(contact_records(lmp, library)) for r in zip(part["
 across = {(i, j) for i, j, b in start if b and i < j and owner[i] != owner[j]}
 
 lmp.commands_string("""
-fix hold base setforce 0 0 0
 fix move free nve/sphere disc
-fix lift lid move linear 0.4 0.3 0
+fix pull lid move linear 0.02 0.005 0
 fix flat all enforce2d
 fix g all gravity 9.81 vector 0 -1 0
-run 3000
+run 8000
 """)
 counts = bond_counts(lmp)
 records = {}
