@@ -205,7 +205,13 @@ class Loading:
 
 @dataclass(frozen=True)
 class Solver:
-    """Discretisation and solver controls."""
+    """Discretisation and solver controls.
+
+    ``four_hinge_collapse`` makes four plastic hinges a collapse even when soil
+    springs still hold the ring (the paper's reading: "four plastic hinges
+    appeared in the tunnel and the tunnel was destabilized"); by default a
+    spring-bedded ring collapses only at a limit point or a runaway.
+    """
 
     elements: int = 192
     load_steps: int = 4
@@ -214,6 +220,7 @@ class Solver:
     min_step: float = 1e-3
     arc_length_steps: int = 60
     collapse_convergence_ratio: float = 0.25
+    four_hinge_collapse: bool = False
     dynamic_moments: tuple[int, ...] = ()
     hht_alpha: float = -0.1
     rise_time: float = 0.01

@@ -5,10 +5,9 @@ the two end nodes of adjacent segments (the closed ring is tied by hand);
 spring joints keep them apart. Rigid-body motion is removed by supports
 that carry no load when the loads balance: without soil springs the node
 nearest ``support_deg`` is clamped (a statically determinate support of the
-closed ring); with soil springs the node is pinned (the ring rests on its
-invert): compression-only springs all go slack when the ring contracts, so
-they cannot hold it alone; an imbalance of the given pressures is then
-shared between the springs and this pin.
+closed ring); with soil springs, which carry any imbalance of the given
+pressures, only the node's ``ux`` is fixed against a spin (tangential at the
+invert or the crown, the intended support places).
 
 Examples
 --------
@@ -109,7 +108,8 @@ class RingModel:
         gap = np.abs((mesh.node_angle - support_deg + 180.0) % 360.0 - 180.0)
         gap[list(joint_nodes)] += 1e3
         self.support_node = int(np.argmin(gap))
-        fixed_comp = (0, 1, 2) if self.soil is None else (0, 1)
+        # with soil only the spin is free: ux is tangential at the invert
+        fixed_comp = (0, 1, 2) if self.soil is None else (0,)
         unique = np.unique(rep)
         index = -np.ones(mesh.n_nodes, int)
         index[unique] = np.arange(unique.size)

@@ -6,7 +6,8 @@ A moment ends in collapse when the ring becomes a mechanism (four or more
 hinges and no soil springs to hold it), when the path meets a limit point
 below the moment's load (the load cannot be carried), when the tangent turns
 singular and no equilibrium is found, or when the convergence runs away past
-``collapse_convergence_ratio`` times the diameter.
+``collapse_convergence_ratio`` times the diameter; optionally (the paper's
+reading) as soon as four plastic hinges have formed.
 
 Examples
 --------
@@ -50,6 +51,8 @@ class _Monitor:
         elif len(self.hinges.angles) >= 4 and self.model.soil is None:
             self.reason = (f"mechanism: {len(self.hinges.plastic)} plastic hinges and "
                            f"{len(self.hinges.open_joints)} open joints, no soil springs")
+        elif len(self.hinges.plastic) >= 4 and self.model.config.solver.four_hinge_collapse:
+            self.reason = f"{len(self.hinges.plastic)} plastic hinges (four-hinge collapse criterion)"
         return bool(self.reason)
 
 

@@ -1,7 +1,11 @@
 """Compression-only radial soil springs at the ring nodes (passive resistance).
 
 A spring pushes back only when the ring moves outward into the soil; it
-counts as active at zero gap, so an unloaded ring starts supported. Its
+counts as active at zero gap, so an unloaded ring starts supported. A slack
+spring keeps ``SLACK`` (0.1 %) of its stiffness: a ring that contracts away
+from every spring would otherwise float, and the given pressures need not
+balance (the paper's opening sectors carry none), so the springs, not a
+support, must take the imbalance. Its
 stiffness is the subgrade modulus times the node's share of the outer
 surface (arc times ring width). The direction is the reference radial one.
 
@@ -10,6 +14,8 @@ Examples
 >>> import numpy as np
 >>> from structural.config import RingConfig
 >>> from structural.mesh import RingMesh
+
+SLACK = 1e-3
 >>> cfg = RingConfig()
 >>> soil = SoilSprings(RingMesh.build(cfg), cfg)
 >>> u = np.zeros(3 * soil.normal.shape[1]); u[0::3] = soil.normal[0] * 1e-4; u[1::3] = soil.normal[1] * 1e-4
@@ -24,6 +30,8 @@ from scipy import sparse
 
 from structural.config import RingConfig
 from structural.mesh import RingMesh
+
+SLACK = 1e-3
 
 
 class SoilSprings:
@@ -41,7 +49,7 @@ class SoilSprings:
         """Spring force vector (as internal resistance) and tangent."""
         ur = u[0::3] * self.normal[0] + u[1::3] * self.normal[1]
         active = ur >= 0.0
-        k = np.where(active, self.stiffness, 0.0)
+        k = np.where(active, self.stiffness, SLACK * self.stiffness)
         f = np.zeros_like(u)
         f[0::3] = k * ur * self.normal[0]
         f[1::3] = k * ur * self.normal[1]

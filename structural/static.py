@@ -1,6 +1,8 @@
 """Static path following: load stepping with Newton on the consistent tangent,
 switching to a cylindrical arc-length method (Crisfield) when load control
-fails, so the path passes limit points and is followed after the peak.
+fails, so the path passes limit points and is followed after the peak until
+the load has dropped 5 % of the step below its maximum (the limit point is
+then confirmed and the moment's load cannot be carried).
 
 The load is ``base + lam * (target - base)`` with ``lam`` from 0 to 1.
 Newton stops on an energy norm ``|du . r|`` relative to the first iteration
@@ -215,5 +217,8 @@ def _arc_length(model, u, state, base, target, lam, last_du, on_step, steps) -> 
             return PathResult(u, state, ev, lam, lam_max, lam >= 1.0, lam < lam_max, True, steps)
         if lam >= 1.0:
             return PathResult(u, state, ev, lam, lam_max, True, False, False, steps)
+        if lam < lam_max - 0.05 or lam < 0.0:
+            # past the peak by 5 % of the moment's load: the limit point is confirmed
+            return PathResult(u, state, ev, lam, lam_max, False, True, False, steps)
         dl *= 1.2
     return PathResult(u, state, ev, lam, lam_max, False, lam < lam_max, False, steps)

@@ -63,6 +63,7 @@ KEYS = {
         "max_iterations": ("max_iterations", None), "tolerance": ("tolerance", None),
         "min_step": ("min_step", None), "arc_length_steps": ("arc_length_steps", None),
         "collapse_convergence_ratio": ("collapse_convergence_ratio", None),
+        "four_hinge_collapse": ("four_hinge_collapse", None),
         "dynamic_moments": ("dynamic_moments", None), "hht_alpha": ("hht_alpha", None),
         "rise_time_s": ("rise_time", 1.0), "duration_s": ("duration", 1.0),
         "time_step_s": ("time_step", 1.0), "damping_ratio": ("damping_ratio", None),

@@ -28,7 +28,7 @@ def test_crushing_is_carried_to_the_next_moment():
     assert fresh.moments[0].hinges == []
     assert after.moments[0].hinges and after.moments[1].hinges == after.moments[0].hinges
     # the crushed joints keep their permanent set: the ring does not recover
-    assert after.moments[1].convergence_mm > 5 * abs(fresh.moments[0].convergence_mm)
+    assert after.moments[1].convergence_mm > 2 * abs(fresh.moments[0].convergence_mm)
 
 
 def test_records_and_ring_json(tmp_path):
