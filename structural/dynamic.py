@@ -72,55 +72,61 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
     ``measure(u)`` (default: zero) is recorded each step; ``on_step(u, ev, t)``
     may return True to stop (e.g. collapse).
     """
-    sc = model.config.solver
     beta, gamma = (1 - alpha) ** 2 / 4, 0.5 - alpha
     M = mass_matrix(model)
     C = 2 * damping_ratio * lowest_bending_frequency(model) * M
-    dt = time_step
-    n_steps = int(np.ceil(duration / dt))
     lam_of = lambda t: min(t / rise_time, 1.0)
     q = _reduce(model, u)
     v = np.zeros_like(q)
     a = np.zeros_like(q)
-    ev0 = model.evaluate(u, state, base, target, 0.0)
-    r0 = ev0.residual
+    ev = model.evaluate(u, state, base, target, 0.0)
+    r0 = ev.residual
     times, hist = [0.0], [measure(u) if measure else 0.0]
-    ev = ev0
-    for n in range(n_steps):
-        t1 = (n + 1) * dt
-        lam1 = lam_of(t1)
-        q1 = q + dt * v + dt ** 2 * (0.5 - beta) * a + dt ** 2 * beta * a
-        e0 = None
-        converged = False
-        for _ in range(sc.max_iterations):
-            u1 = model.T @ q1
-            ev = model.evaluate(u1, state, base, target, lam1)
+    t, dt = 0.0, time_step
+    while t < duration - 1e-12 * duration:
+        dt = min(dt, duration - t)
+        out = _step(model, M, C, q, v, a, r0, state, base, target, lam_of(t + dt), dt, alpha, beta, gamma)
+        if out is None:
+            # contact and crushing switches: retry the step in halves
+            dt *= 0.5
+            if dt < time_step / 64:
+                return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), False, False)
+            continue
+        q, v, a, ev = out
+        r0, state = ev.residual, ev.state
+        t += dt
+        u1 = model.T @ q
+        times.append(t)
+        hist.append(measure(u1) if measure else 0.0)
+        if on_step is not None and on_step(u1, ev, t):
+            return DynamicResult(u1, state, ev, np.array(times), np.array(hist), False, True)
+        dt = min(2 * dt, time_step)
+    return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), True, False)
+
+
+def _step(model, M, C, q, v, a, r0, state, base, target, lam1, dt, alpha, beta, gamma):
+    """One HHT step by Newton; returns (q, v, a, evaluation) at the end or None."""
+    sc = model.config.solver
+    q1 = q + dt * v + 0.5 * dt ** 2 * a
+    e0 = None
+    for _ in range(sc.max_iterations):
+        ev = model.evaluate(model.T @ q1, state, base, target, lam1)
+        a1 = (q1 - q - dt * v) / (beta * dt ** 2) - (0.5 - beta) / beta * a
+        v1 = v + dt * ((1 - gamma) * a + gamma * a1)
+        res = M @ a1 + C @ ((1 + alpha) * v1 - alpha * v) + (1 + alpha) * ev.residual - alpha * r0
+        K = M / (beta * dt ** 2) + (1 + alpha) * gamma / (beta * dt) * C + (1 + alpha) * ev.tangent
+        dq = _solve(K.tocsc(), -res)
+        if dq is None:
+            return None
+        q1 = q1 + dq
+        energy = abs(float(dq @ res))
+        e0 = energy if e0 is None else e0
+        if energy <= sc.tolerance * e0 or np.abs(dq).max() < 1e-12 * model.mesh.radius:
+            ev = model.evaluate(model.T @ q1, state, base, target, lam1)
             a1 = (q1 - q - dt * v) / (beta * dt ** 2) - (0.5 - beta) / beta * a
             v1 = v + dt * ((1 - gamma) * a + gamma * a1)
-            res = M @ a1 + C @ ((1 + alpha) * v1 - alpha * v) + (1 + alpha) * ev.residual - alpha * r0
-            K = M / (beta * dt ** 2) + (1 + alpha) * gamma / (beta * dt) * C + (1 + alpha) * ev.tangent
-            dq = _solve(K.tocsc(), -res)
-            if dq is None:
-                break
-            q1 = q1 + dq
-            energy = abs(float(dq @ res))
-            e0 = energy if e0 is None else e0
-            if energy <= sc.tolerance * e0 or np.abs(dq).max() < 1e-12 * model.mesh.radius:
-                converged = True
-                break
-        if not converged:
-            return DynamicResult(model.T @ q, state, ev0, np.array(times), np.array(hist), False, False)
-        u1 = model.T @ q1
-        ev = model.evaluate(u1, state, base, target, lam1)
-        a1 = (q1 - q - dt * v) / (beta * dt ** 2) - (0.5 - beta) / beta * a
-        v = v + dt * ((1 - gamma) * a + gamma * a1)
-        a, q, r0 = a1, q1, ev.residual
-        state, ev0 = ev.state, ev
-        times.append(t1)
-        hist.append(measure(u1) if measure else 0.0)
-        if on_step is not None and on_step(u1, ev, t1):
-            return DynamicResult(u1, state, ev, np.array(times), np.array(hist), False, True)
-    return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), True, False)
+            return q1, v1, a1, ev
+    return None
 
 
 def _reduce(model: RingModel, u):
