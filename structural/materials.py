@@ -8,7 +8,7 @@ Examples
 --------
 >>> import numpy as np
 >>> law = ConcreteLaw(strength=1.1e6, modulus=0.71e9)
->>> s, _, _, _ = law.stress(np.array([-law.peak_strain]), np.zeros(1), np.zeros(1))
+>>> s, _, _ = law.stress(np.array([-law.peak_strain]), np.zeros(1))
 >>> round(float(s[0]) / 1e6, 3)
 -1.1
 """
@@ -68,15 +68,14 @@ class ConcreteLaw:
         x = self.modulus * e / ft
         return ft * np.tanh(x), self.modulus / np.cosh(np.minimum(x, 300.0)) ** 2
 
-    def stress(self, e, e_min, e_max, secant: bool = False):
-        """Stress, tangent and updated extremes for strain ``e`` given committed
-        extremes ``e_min <= 0 <= e_max``. With ``secant`` the slope returned is
+    def stress(self, e, e_min, secant: bool = False):
+        """Stress, tangent and updated most compressive strain for strain ``e``
+        given the committed one ``e_min <= 0``. With ``secant`` the slope returned is
         the secant ``sigma / e`` (always >= 0), for a robust fallback iteration."""
         e = np.asarray(e, dtype=float)
         s = np.empty_like(e)
         d = np.empty_like(e)
         new_min = np.minimum(e_min, np.minimum(e, 0.0))
-        new_max = np.maximum(e_max, np.maximum(e, 0.0))
         comp = e < 0
         env = comp & (e <= e_min)
         s[env], d[env] = self._compression(e[env])
@@ -90,7 +89,7 @@ class ConcreteLaw:
         if secant:
             nz = np.abs(e) > 1e-14
             d = np.where(nz, s / np.where(nz, e, 1.0), self.modulus)
-        return s, d, new_min, new_max
+        return s, d, new_min
 
     def crushed(self, e_min):
         """True where the compressive strain has passed the peak."""

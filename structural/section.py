@@ -31,7 +31,6 @@ class SectionState:
     """Committed history at each integration point (empty for elastic)."""
 
     e_min: np.ndarray
-    e_max: np.ndarray
     steel_plastic: np.ndarray
 
 
@@ -56,7 +55,7 @@ class ElasticSection:
 
     def initial_state(self, n: int) -> SectionState:
         z = np.zeros((n, 0))
-        return SectionState(z, z.copy(), z.copy())
+        return SectionState(z, z.copy())
 
     def response(self, eps, kappa, state: SectionState, secant: bool = False) -> SectionResponse:
         one = np.ones_like(eps)
@@ -81,12 +80,11 @@ class LayeredSection:
     bending_reference: float
 
     def initial_state(self, n: int) -> SectionState:
-        return SectionState(np.zeros((n, self.z_c.size)), np.zeros((n, self.z_c.size)),
-                            np.zeros((n, self.z_s.size)))
+        return SectionState(np.zeros((n, self.z_c.size)), np.zeros((n, self.z_s.size)))
 
     def response(self, eps, kappa, state: SectionState, secant: bool = False) -> SectionResponse:
         ec = eps[:, None] - self.z_c[None, :] * kappa[:, None]
-        sc, dc, emin, emax = self.concrete.stress(ec, state.e_min, state.e_max, secant)
+        sc, dc, emin = self.concrete.stress(ec, state.e_min, secant)
         es = eps[:, None] - self.z_s[None, :] * kappa[:, None]
         ss, ds, ep = self.steel.stress(es, state.steel_plastic)
         ac, zc, as_, zs = self.a_c, self.z_c, self.a_s, self.z_s
@@ -95,7 +93,7 @@ class LayeredSection:
         d_nn = dc @ ac + ds @ as_
         d_nm = -(dc @ (ac * zc) + ds @ (as_ * zs))
         d_mm = dc @ (ac * zc ** 2) + ds @ (as_ * zs ** 2)
-        return SectionResponse(axial, moment, d_nn, d_nm, d_mm, SectionState(emin, emax, ep))
+        return SectionResponse(axial, moment, d_nn, d_nm, d_mm, SectionState(emin, ep))
 
     def hinge(self, response: SectionResponse, state: SectionState) -> np.ndarray:
         """A section is a plastic hinge once a layer has crushed and its bending
