@@ -1,0 +1,174 @@
+"""Build the consolidated bed once, keyed by the parameters that made it, and reuse it.
+
+A bed folder ``<cache>/bed-<key>/`` holds ``bed.restart`` (binary restart: positions, radii
+and, once bonded, the bond state), ``bed.data`` (a data file for other tools) and
+``bed.json`` (what was measured). ``bed.json`` is written last, atomically: a folder
+without it is an unfinished build and is built again.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import pathlib
+import tempfile
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coupling.disks import write_disk_data
+from coupling.strata.config import StrataConfig
+from coupling.strata.packing import loose_cloud
+
+EXPAND_TIME = 0.02      # s: radius growth from the loose cloud to full size
+RELAX_TIME = 0.01       # s: frictionless relaxation in the closed box
+MAX_SETTLE_TIME = 1.0   # s: upper bound on settling under gravity
+SETTLE_SPEED = 1e-3     # m/s: rms speed below which the bed counts as at rest
+STATIC_TIME = 0.1       # s: final phase under viscous damping only
+STATIC_RELAXATION = 3e-4  # s: relaxation time m/gamma of a mean disk in that phase
+
+
+@dataclass(frozen=True)
+class Bed:
+    """A consolidated bed on disk and what was measured of it (SI units)."""
+
+    folder: pathlib.Path
+    key: str
+    atoms: int
+    porosity: float
+    surface: float
+    timestep: float
+    settle_time: float
+    weight: float
+    wall_reaction: tuple[float, float]
+    sector_pressure_kpa: tuple[float, ...]
+
+    @property
+    def restart(self) -> pathlib.Path:
+        return self.folder / "bed.restart"
+
+    @property
+    def data(self) -> pathlib.Path:
+        return self.folder / "bed.data"
+
+
+def critical_timestep(config: StrataConfig) -> float:
+    """sqrt(m_min / k_max): the contact period scale of the lightest disk on the stiffest spring."""
+    p, c = config.particles, config.contacts
+    m_min = p.density * math.pi * (p.d_min / 2) ** 2
+    return math.sqrt(m_min / max(c.kn, c.ks, c.wall_kn, c.wall_ks))
+
+
+def mean_disk_mass(config: StrataConfig) -> float:
+    """Mass (kg, unit thickness) of a disk of the mean area of the size distribution."""
+    p = config.particles
+    return p.density * math.pi / 4 * (p.d_min ** 2 + p.d_min * p.d_max + p.d_max ** 2) / 3
+
+
+def stable_timestep(config: StrataConfig) -> float:
+    """The timestep cavein uses: a fifth of :func:`critical_timestep`."""
+    return 0.2 * critical_timestep(config)
+
+
+def model_variables(config: StrataConfig) -> dict[str, object]:
+    """Deck variables every strata stage shares: box, tunnel wall, contacts, timestep."""
+    ring, c = config.tunnel_geometry, config.contacts
+    return dict(dt=stable_timestep(config), width=config.domain.width, height=config.domain.height,
+                tunnel_cx=ring.cx, tunnel_cy=ring.cy, tunnel_r=ring.radius,
+                kn=c.kn, ks=c.ks, friction=c.friction, wall_kn=c.wall_kn, wall_ks=c.wall_ks,
+                wall_friction=c.wall_friction, damping=c.damping, skin=0.3 * config.particles.d_max)
+
+
+def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
+                   folder: pathlib.Path) -> dict[str, object]:
+    """The variables of ``strata_pack.in`` for this model."""
+    dt = stable_timestep(config)
+    return dict(model_variables(config), data=loose_data, scale=scale,
+                expand_steps=int(EXPAND_TIME / dt), relax_steps=int(RELAX_TIME / dt),
+                settle_steps=int(MAX_SETTLE_TIME / dt), settle_speed=SETTLE_SPEED,
+                static_steps=int(STATIC_TIME / dt), static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
+                out_restart=folder / "bed.restart", out_data=folder / "bed.data")
+
+
+def open_bed(config: StrataConfig, bed: "Bed", log: pathlib.Path | None = None, comm=None,
+             source: str = "data"):
+    """A LAMMPS instance holding ``bed`` with all its forces set up (``strata_state.in``).
+
+    Returns ``(lmp, plugin_library)``. ``source`` is ``"data"`` (the consolidated bed) or
+    ``"restart"`` (with the bond state).
+    """
+    import lammps
+
+    from coupling.decks import run_deck
+    from coupling.plugin import load_plugin
+
+    args = ["-log", str(log) if log else "none", "-screen", "none", "-nocite"]
+    lmp = lammps.lammps(cmdargs=args) if comm is None else lammps.lammps(comm=comm, cmdargs=args)
+    library = load_plugin(lmp)
+    path = bed.data if source == "data" else bed.restart
+    run_deck(lmp, "strata_state.in", dict(model_variables(config), bed=path, bed_format=source))
+    return lmp, library
+
+
+def load_bed(folder: pathlib.Path) -> Bed | None:
+    """The finished bed in ``folder``, or None."""
+    record = folder / "bed.json"
+    if not record.is_file():
+        return None
+    values = json.loads(record.read_text())
+    values["wall_reaction"] = tuple(values["wall_reaction"])
+    values["sector_pressure_kpa"] = tuple(values["sector_pressure_kpa"])
+    return Bed(folder=folder, **{k: v for k, v in values.items() if k != "folder"})
+
+
+def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
+    """Reuse the bed of ``config`` from ``cache`` or build it (collective under MPI)."""
+    import lammps
+
+    from coupling.decks import run_deck
+    from coupling.plugin import load_plugin
+    from coupling.strata.measure import bed_porosity, bed_surface, bed_weight, wall_reaction
+    from coupling.strata.sectors import sector_loads, wall_contacts
+
+    folder = cache / f"bed-{config.bed_key()}"
+    existing = load_bed(folder)
+    if existing is not None:
+        return existing
+    rank = 0 if comm is None else comm.rank
+    if rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+        cloud = loose_cloud(config)
+        write_disk_data(folder / "loose.data", cloud.x, cloud.y, cloud.diameter * cloud.scale,
+                        (0.0, config.domain.width, 0.0, config.domain.height),
+                        density=config.particles.density)
+        scale = cloud.scale
+    else:
+        scale = None
+    if comm is not None:
+        scale = comm.bcast(scale, root=0)
+    args = ["-log", str(folder / "pack.log"), "-screen", "none", "-nocite"]
+    lmp = lammps.lammps(cmdargs=args) if comm is None else lammps.lammps(comm=comm, cmdargs=args)
+    try:
+        library = load_plugin(lmp)
+        run_deck(lmp, "strata_pack.in", pack_variables(config, folder / "loose.data", scale, folder))
+        settle_time = lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME + STATIC_TIME)
+        surface = bed_surface(lmp)
+        porosity = bed_porosity(lmp, library, config, surface)
+        atoms = int(lmp.get_natoms())
+        weight, reaction = bed_weight(lmp), wall_reaction(lmp)
+        at_rest = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
+    finally:
+        lmp.close()
+    bed = Bed(folder=folder, key=config.bed_key(), atoms=atoms, porosity=porosity, surface=surface,
+              timestep=stable_timestep(config), settle_time=settle_time, weight=weight,
+              wall_reaction=reaction, sector_pressure_kpa=tuple(float(v) for v in at_rest.pressure_kpa))
+    if rank == 0:
+        _write_json(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
+                                          for k, v in asdict(bed).items()})
+    return bed
+
+
+def _write_json(path: pathlib.Path, payload: dict) -> None:
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
+        json.dump(payload, stream, indent=2)
+    os.replace(stream.name, path)

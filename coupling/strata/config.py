@@ -1,0 +1,217 @@
+"""What defines a strata model, in SI units, checked before LAMMPS starts.
+
+Angles around the tunnel follow :mod:`coupling.tunnel` (degrees from the crown, clockwise).
+The paper's model (its section 3.1.2 and Table 2) is the default: an 800 x 660 mm soil box,
+a tunnel of 124 mm outer diameter with its crown 400 mm below the surface, and a 5 cm
+opening at the left waist spanning the 270 and 300 degree sectors.
+"""
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+from dataclasses import asdict, dataclass, field
+
+from coupling.tunnel import TunnelGeometry
+
+RES_MINIMUM = 10.0
+"""Deisman's particle-size check: below this the particle size changes the soil's response."""
+
+
+def _require(condition: bool, name: str, value, allowed: str) -> None:
+    if not condition:
+        raise ValueError(f"{name} = {value!r} is out of range: must be {allowed}")
+
+
+@dataclass(frozen=True)
+class Domain:
+    """The soil box: ``width`` x ``height`` (m), lower-left corner at the origin."""
+
+    width: float = 0.8
+    height: float = 0.66
+
+    def __post_init__(self) -> None:
+        _require(self.width > 0, "domain.width", self.width, "> 0 m")
+        _require(self.height > 0, "domain.height", self.height, "> 0 m")
+
+
+@dataclass(frozen=True)
+class Tunnel:
+    """The rigid tunnel: outer ``diameter`` (m), crown ``crown_depth`` (m) below the surface,
+    centre at ``centre_x`` (m; None: the middle of the box)."""
+
+    diameter: float = 0.124
+    crown_depth: float = 0.4
+    centre_x: float | None = None
+
+    def __post_init__(self) -> None:
+        _require(self.diameter > 0, "tunnel.diameter", self.diameter, "> 0 m")
+        _require(self.crown_depth > 0, "tunnel.crown_depth", self.crown_depth, "> 0 m")
+
+
+@dataclass(frozen=True)
+class Opening:
+    """The leak: an arc of ``arc_length`` (m) of the wall centred at ``centre_deg``, removed at
+    ``open_time`` (s after the start of the leakage stage)."""
+
+    centre_deg: float = 285.0
+    arc_length: float = 0.05
+    open_time: float = 0.0
+
+    def __post_init__(self) -> None:
+        _require(0.0 <= self.centre_deg < 360.0, "opening.centre_deg", self.centre_deg, "in [0, 360) degrees")
+        _require(self.arc_length > 0, "opening.arc_length", self.arc_length, "> 0 m")
+        _require(self.open_time >= 0, "opening.open_time", self.open_time, ">= 0 s")
+
+
+@dataclass(frozen=True)
+class Particles:
+    """Disk diameters uniform in [``d_min``, ``d_max``] (m), grain density (kg/m^3), and the
+    target 2D *area* porosity of the consolidated bed (the paper's 3D 0.4 maps to about 0.2)."""
+
+    d_min: float = 0.0025
+    d_max: float = 0.005
+    density: float = 2700.0
+    target_porosity: float = 0.2
+    seed: int = 1
+    allow_small_res: bool = False
+
+    def __post_init__(self) -> None:
+        _require(self.d_min > 0, "particles.d_min", self.d_min, "> 0 m")
+        _require(self.d_max > self.d_min, "particles.d_max", self.d_max, f"> d_min = {self.d_min} m")
+        _require(self.density > 0, "particles.density", self.density, "> 0 kg/m^3")
+        _require(0.05 <= self.target_porosity <= 0.5, "particles.target_porosity", self.target_porosity,
+                 "in [0.05, 0.5] (2D area porosity)")
+        _require(isinstance(self.seed, int) and self.seed >= 0, "particles.seed", self.seed, "a whole number >= 0")
+
+
+@dataclass(frozen=True)
+class Contacts:
+    """Linear contacts (PFC's linear model): stiffnesses in N/m, friction coefficients, and
+    PFC local damping (applied by ``fix damping/cundall``)."""
+
+    kn: float = 1e8
+    ks: float = 5e7
+    friction: float = 0.8
+    wall_kn: float = 1e8
+    wall_ks: float = 1e8
+    wall_friction: float = 0.6
+    damping: float = 0.7
+
+    def __post_init__(self) -> None:
+        for name in ("kn", "ks", "wall_kn", "wall_ks"):
+            value = getattr(self, name)
+            _require(value > 0, f"contacts.{name}", value, "> 0 N/m")
+        for name in ("friction", "wall_friction"):
+            value = getattr(self, name)
+            _require(value >= 0, f"contacts.{name}", value, ">= 0")
+        _require(0 <= self.damping < 1, "contacts.damping", self.damping, "in [0, 1)")
+
+
+@dataclass(frozen=True)
+class Bonds:
+    """PFC linear contact bonds: strengths as forces (N), made between disks whose gap is
+    below ``gap_tolerance`` times the smaller radius when bonding starts."""
+
+    enabled: bool = True
+    tensile_strength: float = 36.0
+    shear_strength: float = 36.0
+    gap_tolerance: float = 0.1
+
+    def __post_init__(self) -> None:
+        _require(self.tensile_strength >= 0, "bonds.tensile_strength", self.tensile_strength, ">= 0 N")
+        _require(self.shear_strength >= 0, "bonds.shear_strength", self.shear_strength, ">= 0 N")
+        _require(0 <= self.gap_tolerance <= 1, "bonds.gap_tolerance", self.gap_tolerance,
+                 "in [0, 1] (fraction of the smaller radius)")
+
+
+@dataclass(frozen=True)
+class StrataConfig:
+    """A whole strata model. Construction checks every part and how they fit together."""
+
+    domain: Domain = field(default_factory=Domain)
+    tunnel: Tunnel = field(default_factory=Tunnel)
+    opening: Opening = field(default_factory=Opening)
+    particles: Particles = field(default_factory=Particles)
+    contacts: Contacts = field(default_factory=Contacts)
+    bonds: Bonds = field(default_factory=Bonds)
+
+    def __post_init__(self) -> None:
+        ring, box, d_max = self.tunnel_geometry, self.domain, self.particles.d_max
+        # The tunnel must leave room for at least two of the largest disks on every side.
+        margin = 2 * d_max
+        fits = (ring.cx - ring.radius >= margin and ring.cx + ring.radius <= box.width - margin
+                and ring.cy - ring.radius >= margin)
+        _require(fits, "tunnel", f"centre ({ring.cx:.4g}, {ring.cy:.4g}) m, radius {ring.radius:.4g} m",
+                 f"inside the {box.width} x {box.height} m box with {margin:.4g} m (2 d_max) to spare "
+                 "at the sides and bottom; check tunnel.diameter, tunnel.crown_depth, tunnel.centre_x")
+        circumference = 2 * math.pi * ring.radius
+        _require(self.opening.arc_length < 0.5 * circumference, "opening.arc_length", self.opening.arc_length,
+                 f"< half the ring's circumference ({0.5 * circumference:.4g} m)")
+        _require(self.opening.arc_length > d_max, "opening.arc_length", self.opening.arc_length,
+                 f"> d_max = {d_max} m, or no disk can pass the opening")
+        res = self.res
+        if res < RES_MINIMUM and not self.particles.allow_small_res:
+            raise ValueError(
+                f"particle-size check RES = (L/d_min)/(1 + d_max/d_min) = {res:.3g} with L the tunnel "
+                f"diameter is below {RES_MINIMUM:g}: use smaller disks (particles.d_min, particles.d_max) "
+                "or set particles.allow_small_res = true to run anyway")
+
+    @property
+    def tunnel_geometry(self) -> TunnelGeometry:
+        cx = self.domain.width / 2 if self.tunnel.centre_x is None else self.tunnel.centre_x
+        radius = self.tunnel.diameter / 2
+        return TunnelGeometry(cx=cx, cy=self.domain.height - self.tunnel.crown_depth - radius, radius=radius)
+
+    @property
+    def res(self) -> float:
+        """Deisman's RES with L the tunnel diameter, as the paper uses it (diameters)."""
+        p = self.particles
+        return (self.tunnel.diameter / p.d_min) / (1.0 + p.d_max / p.d_min)
+
+    @property
+    def opening_deg(self) -> tuple[float, float]:
+        """The opening as (start, end) angles from the crown, clockwise."""
+        half = math.degrees(self.opening.arc_length / self.tunnel_geometry.radius) / 2
+        return ((self.opening.centre_deg - half) % 360.0, (self.opening.centre_deg + half) % 360.0)
+
+    def bed_key(self) -> str:
+        """A short hash of everything that shapes the consolidated, bonded bed (not the opening)."""
+        payload = {name: asdict(getattr(self, name))
+                   for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+MM = 1e-3
+TOML_KEYS = {
+    "domain": (Domain, {"width_mm": ("width", MM), "height_mm": ("height", MM)}),
+    "tunnel": (Tunnel, {"diameter_mm": ("diameter", MM), "crown_depth_mm": ("crown_depth", MM),
+                        "centre_x_mm": ("centre_x", MM)}),
+    "opening": (Opening, {"centre_deg": ("centre_deg", 1.0), "arc_length_mm": ("arc_length", MM),
+                          "open_time_s": ("open_time", 1.0)}),
+    "particles": (Particles, {"d_min_mm": ("d_min", MM), "d_max_mm": ("d_max", MM),
+                              "density_kg_m3": ("density", 1.0), "target_porosity": ("target_porosity", 1.0),
+                              "seed": ("seed", None), "allow_small_res": ("allow_small_res", None)}),
+    "contacts": (Contacts, {"kn_N_per_m": ("kn", 1.0), "ks_N_per_m": ("ks", 1.0), "friction": ("friction", 1.0),
+                            "wall_kn_N_per_m": ("wall_kn", 1.0), "wall_ks_N_per_m": ("wall_ks", 1.0),
+                            "wall_friction": ("wall_friction", 1.0), "damping": ("damping", 1.0)}),
+    "bonds": (Bonds, {"enabled": ("enabled", None), "tensile_strength_N": ("tensile_strength", 1.0),
+                      "shear_strength_N": ("shear_strength", 1.0), "gap_tolerance": ("gap_tolerance", 1.0)}),
+}
+
+
+def strata_from_toml(document: dict) -> StrataConfig:
+    """The strata model of a parsed TOML document's ``[strata.*]`` tables (units in key names).
+
+    Examples
+    --------
+    >>> config = strata_from_toml({"particles": {"d_min_mm": 2.0, "d_max_mm": 4.0}})
+    >>> round(config.res, 2), round(config.tunnel_geometry.cy, 3)
+    (20.67, 0.198)
+    """
+    from coupling.tomlio import read_section, reject_unknown_sections
+
+    reject_unknown_sections(document, set(TOML_KEYS))
+    parts = {name: read_section(cls, document.get(name), f"strata.{name}", keys)
+             for name, (cls, keys) in TOML_KEYS.items()}
+    return StrataConfig(**parts)

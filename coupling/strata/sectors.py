@@ -1,0 +1,99 @@
+"""Earth pressure on the tunnel: wall contact forces summed over 12 sectors of 30 degrees.
+
+Sector ``k`` is centred at ``30 k`` degrees from the crown (clockwise) and spans
+``[30 k - 15, 30 k + 15)``. Forces are per metre of tunnel (the disks have unit thickness);
+the pressure of a sector is its summed normal force over its arc length ``R pi / 6``.
+Signs: the normal load is positive when the soil presses on the tunnel; the shear load is
+positive when the soil drags the wall clockwise.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from coupling.tunnel import TunnelGeometry
+
+SECTORS = 12
+SECTOR_DEG = 360.0 / SECTORS
+SECTOR_CENTRES_DEG = np.arange(SECTORS) * SECTOR_DEG
+
+
+@dataclass(frozen=True)
+class SectorLoads:
+    """Loads of the soil on the tunnel (N/m and kPa), one value per sector."""
+
+    normal_force: np.ndarray
+    shear_force: np.ndarray
+    pressure_kpa: np.ndarray
+    shear_kpa: np.ndarray
+    force_x: np.ndarray
+    force_y: np.ndarray
+    contacts: np.ndarray
+
+    @property
+    def total_force(self) -> tuple[float, float]:
+        """Resultant force of the soil on the tunnel (N/m)."""
+        return float(self.force_x.sum()), float(self.force_y.sum())
+
+
+def sector_of(angle_deg) -> np.ndarray:
+    """Index of the sector holding each angle (degrees from the crown, clockwise)."""
+    return (np.floor((np.asarray(angle_deg) + SECTOR_DEG / 2) / SECTOR_DEG).astype(int)) % SECTORS
+
+
+def sector_loads(tunnel: TunnelGeometry, contact_x, contact_y, force_x, force_y) -> SectorLoads:
+    """Sum wall contacts into sectors.
+
+    ``contact_x, contact_y`` are the contact points on the wall (m) and ``force_x, force_y``
+    the forces the wall exerts on the disks (N/m); the soil loads the tunnel with the
+    opposite force.
+
+    Examples
+    --------
+    >>> tunnel = TunnelGeometry(0.0, 0.0, 0.062)
+    >>> # One disk on the crown pushed up by the wall with 10 N/m.
+    >>> loads = sector_loads(tunnel, [0.0], [0.062], [0.0], [10.0])
+    >>> float(loads.normal_force[0]), round(float(loads.pressure_kpa[0]), 4)
+    (10.0, 0.308)
+    """
+    px, py, fx, fy = (np.asarray(a, dtype=float) for a in (contact_x, contact_y, force_x, force_y))
+    angle = tunnel.angle_of(px, py)
+    theta = np.radians(angle)
+    # Outward normal and clockwise tangent at the contact point.
+    er_x, er_y = np.sin(theta), np.cos(theta)
+    et_x, et_y = np.cos(theta), -np.sin(theta)
+    # The wall pushes the disk outward; the disk presses the wall inward by the same force.
+    normal = fx * er_x + fy * er_y
+    shear = -(fx * et_x + fy * et_y)
+    index = sector_of(angle)
+    arc = tunnel.radius * np.radians(SECTOR_DEG)
+
+    def per_sector(values):
+        return np.bincount(index, weights=values, minlength=SECTORS)
+
+    normal_sum, shear_sum = per_sector(normal), per_sector(shear)
+    return SectorLoads(normal_force=normal_sum, shear_force=shear_sum,
+                       pressure_kpa=normal_sum / arc / 1e3, shear_kpa=shear_sum / arc / 1e3,
+                       force_x=per_sector(-fx), force_y=per_sector(-fy),
+                       contacts=np.bincount(index, minlength=SECTORS))
+
+
+def wall_contacts(lmp, fix_id: str = "tunnel_wall") -> tuple[np.ndarray, ...]:
+    """Contact points and wall forces of a ``fix wall/gran/region ... contacts``, over all ranks."""
+    from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
+
+    nlocal = lmp.extract_global("nlocal")
+    table = lmp.numpy.extract_fix(fix_id, LMP_STYLE_ATOM, LMP_TYPE_ARRAY)
+    table = np.zeros((0, 8)) if table is None else np.asarray(table)[:nlocal]
+    touching = table[:, 0] > 0
+    # Columns: flag, fx, fy, fz, contact x, y, z, radius.
+    rows = table[touching][:, [4, 5, 1, 2]]
+    try:
+        from mpi4py import MPI
+        comm = MPI.COMM_WORLD
+        if comm.size > 1:
+            rows = np.concatenate(comm.allgather(rows))
+    except ImportError:
+        pass
+    return rows[:, 0], rows[:, 1], rows[:, 2], rows[:, 3]

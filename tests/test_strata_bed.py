@@ -1,0 +1,89 @@
+"""The consolidated strata bed: porosity, static balance, sector loads; bad input."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from coupling.strata.bed import build_bed, critical_timestep, load_bed, open_bed
+from coupling.strata.config import Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel
+from coupling.strata.measure import bed_weight, wall_reaction
+from coupling.strata.sectors import SECTORS, sector_loads, wall_contacts
+
+SMALL = StrataConfig(domain=Domain(0.2, 0.16), tunnel=Tunnel(0.04, 0.06), opening=Opening(arc_length=0.012),
+                     particles=Particles(d_min=0.003, d_max=0.005, allow_small_res=True))
+
+
+@pytest.fixture(scope="module")
+def small_bed(tmp_path_factory):
+    return build_bed(SMALL, tmp_path_factory.mktemp("beds"))
+
+
+def test_bed_reaches_target_porosity(small_bed):
+    assert small_bed.atoms > 1500
+    assert abs(small_bed.porosity - SMALL.particles.target_porosity) <= 0.02
+    # The surface stays close to the box top: the expansion filled it at the target porosity.
+    assert SMALL.domain.height - 2 * SMALL.particles.d_max < small_bed.surface <= SMALL.domain.height + 1e-9
+
+
+def test_bed_is_reused_from_its_key(small_bed):
+    again = load_bed(small_bed.folder)
+    assert again == small_bed
+    assert small_bed.folder.name == f"bed-{SMALL.bed_key()}"
+    assert SMALL.bed_key() != StrataConfig(domain=SMALL.domain, tunnel=SMALL.tunnel,
+                                           particles=Particles(d_min=0.003, d_max=0.005, seed=2,
+                                                               allow_small_res=True)).bed_key()
+
+
+def test_bed_at_rest_weight_balances_wall_reactions(small_bed):
+    # Measured at the end of consolidation, on the state that was written.
+    fx, fy = small_bed.wall_reaction
+    assert fy == pytest.approx(small_bed.weight, rel=0.02)
+    assert abs(fx) < 0.02 * small_bed.weight
+    pressure = np.array(small_bed.sector_pressure_kpa)
+    assert pressure.shape == (SECTORS,) and pressure[0] > 0 and np.all(pressure >= -1e-9)
+
+
+def test_reloaded_bed_sectors_add_up_to_the_wall_force(small_bed, tmp_path):
+    lmp, _ = open_bed(SMALL, small_bed, log=tmp_path / "log.lammps")
+    try:
+        lmp.command("run 200")
+        px, py, wx, wy = wall_contacts(lmp)
+        loads = sector_loads(SMALL.tunnel_geometry, px, py, wx, wy)
+        assert loads.contacts.sum() == px.size > 10
+        # Sector resultants add up to the resultant of all tunnel contacts, and to the
+        # tunnel's share of the wall reaction.
+        np.testing.assert_allclose(loads.total_force, (-wx.sum(), -wy.sum()), rtol=1e-12)
+        _, tunnel_fy = wall_reaction(lmp, walls=("tunnel_wall",))
+        assert -loads.total_force[1] == pytest.approx(tunnel_fy, rel=1e-12)
+        assert bed_weight(lmp) == pytest.approx(small_bed.weight, rel=1e-12)
+    finally:
+        lmp.close()
+
+
+PARTS = {"tunnel": Tunnel, "opening": Opening, "particles": Particles, "contacts": Contacts, "bonds": Bonds}
+
+
+@pytest.mark.parametrize("part, values, name", [
+    ("tunnel", dict(diameter=0.3, crown_depth=0.06), "tunnel"),
+    ("tunnel", dict(diameter=0.04, crown_depth=0.15), "tunnel"),
+    ("opening", dict(centre_deg=400.0), "opening.centre_deg"),
+    ("opening", dict(arc_length=0.1), "opening.arc_length"),
+    ("particles", dict(d_min=0.005, d_max=0.003, allow_small_res=True), "particles.d_max"),
+    ("contacts", dict(kn=-1.0), "contacts.kn"),
+    ("bonds", dict(tensile_strength=-5.0), "bonds.tensile_strength"),
+    ("particles", dict(d_min=0.003, d_max=0.005), "RES"),
+])
+def test_bad_strata_input_is_refused_before_lammps(part, values, name):
+    parts = dict(domain=SMALL.domain, tunnel=SMALL.tunnel, opening=SMALL.opening, particles=SMALL.particles)
+    with pytest.raises(ValueError, match=name):
+        parts[part] = PARTS[part](**values)
+        StrataConfig(**parts)
+
+
+def test_paper_geometry_and_res():
+    paper = StrataConfig(particles=Particles(d_min=0.00025, d_max=0.0025))
+    assert paper.res == pytest.approx(45.09, abs=0.01)
+    start, end = paper.opening_deg
+    assert start < 270 < 300 < end
+    assert paper.tunnel_geometry.cy + paper.tunnel_geometry.radius == pytest.approx(0.66 - 0.4)
+    assert critical_timestep(paper) == pytest.approx(np.sqrt(2700 * np.pi * 0.000125 ** 2 / 1e8))
