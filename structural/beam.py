@@ -45,30 +45,48 @@ def _internal_work(v, w):
     return w["N"] * d_eps + w["V"] * d_gam + w["M"] * dvt
 
 
+_PARTS: dict = {}
+
+
 def _parts(f):
-    # plain arrays: DiscreteField arithmetic wraps every intermediate result
+    # the basis functions are the same objects at every assembly: stack their
+    # (ux', uy', theta, theta') once, as plain arrays
+    hit = _PARTS.get(id(f))
+    if hit is not None and hit[0] is f:
+        return hit[1]
     g, val = np.asarray(f.grad), np.asarray(f.value)
-    return g[0, 0], g[1, 0], val[2], g[2, 0]
+    out = np.stack([g[0, 0], g[1, 0], val[2], g[2, 0]])
+    _PARTS[id(f)] = (f, out)
+    return out
 
 
 @BilinearForm
 def _tangent(u, v, w):
-    dux, duy, ut, dut = _parts(u)
-    dvx, dvy, vt, dvt = _parts(v)
-    w = {k: np.asarray(w[k]) for k in ("a1x", "a1y", "a2x", "a2y", "gam", "stretch",
-                                       "Dnn", "Dnm", "Dmm", "GA", "N", "V")}
-    a1x, a1y, a2x, a2y = w["a1x"], w["a1y"], w["a2x"], w["a2y"]
-    ua1, ua2 = dux * a1x + duy * a1y, dux * a2x + duy * a2y
-    va1, va2 = dvx * a1x + dvy * a1y, dvx * a2x + dvy * a2y
-    be_u = ua1 + w["gam"] * ut
-    bg_u = ua2 - w["stretch"] * ut
-    be_v = va1 + w["gam"] * vt
-    bg_v = va2 - w["stretch"] * vt
-    material = (be_v * (w["Dnn"] * be_u + w["Dnm"] * dut) + bg_v * w["GA"] * bg_u
-                + dvt * (w["Dnm"] * be_u + w["Dmm"] * dut))
-    geometric = (w["N"] * (va2 * ut + ua2 * vt - w["stretch"] * vt * ut)
-                 - w["V"] * (va1 * ut + ua1 * vt + w["gam"] * vt * ut))
-    return material + geometric
+    # (ux', uy', theta, theta') of trial and test, coupled by the 4 x 4 tangent
+    # coefficients C built per element in tangent_coefficients
+    return np.einsum("aeq,abeq,beq->eq", _parts(v), np.asarray(w["C"]), _parts(u))
+
+
+def tangent_coefficients(k, resp, V, ga):
+    """Material (B^T D B) plus geometric (N, V times the second variation of the
+    strains) coefficients of the consistent tangent, shape (4, 4, elements, 1)."""
+    col = lambda a: np.asarray(a)[:, None]
+    zero = np.zeros_like(k["a1x"])
+    one = np.ones_like(zero)
+    # rows: eps, gamma, kappa as linear maps of (ux', uy', theta, theta')
+    B = np.array([[k["a1x"], k["a1y"], k["gam"], zero],
+                  [k["a2x"], k["a2y"], -k["stretch"], zero],
+                  [zero, zero, zero, one]])
+    dnn, dnm, dmm = col(resp.d_nn), col(resp.d_nm), col(resp.d_mm)
+    D = np.array([[dnn, zero, dnm], [zero, ga * one, zero], [dnm, zero, dmm]])
+    C = np.einsum("iaeq,ijeq,jbeq->abeq", B, D, B)
+    N = col(resp.axial)
+    side = [N * k["a2x"] - V * k["a1x"], N * k["a2y"] - V * k["a1y"]]
+    for c in range(2):
+        C[c, 2] += side[c]
+        C[2, c] += side[c]
+    C[2, 2] += -N * k["stretch"] - V * k["gam"]
+    return C
 
 
 @dataclass
@@ -120,7 +138,5 @@ class SegmentBeam:
                       M=col(resp.moment))
         basis = self.mesh.basis
         residual = _internal_work.assemble(basis, **fields)
-        tangent = _tangent.assemble(basis, Dnn=col(resp.d_nn), Dnm=col(resp.d_nm),
-                                    Dmm=col(resp.d_mm),
-                                    GA=np.full_like(V, self.section.ga), **fields)
+        tangent = _tangent.assemble(basis, C=tangent_coefficients(k, resp, V, self.section.ga))
         return BeamEvaluation(residual, tangent, resp, V[:, 0], k["eps"][:, 0], k["kappa"][:, 0])

@@ -73,6 +73,10 @@ class RingResult:
                 json.dump(self.to_dict(), fh, indent=1)
                 fh.flush()
                 os.fsync(fh.fileno())
+            # mkstemp creates the file private; give it the usual permissions
+            umask = os.umask(0)
+            os.umask(umask)
+            os.chmod(tmp, 0o666 & ~umask)
             os.replace(tmp, path)
         except BaseException:
             if os.path.exists(tmp):

@@ -4,7 +4,7 @@ import importlib
 
 import pytest
 
-MODULES = ["structural." + m for m in (
+MODULES = ["structural"] + ["structural." + m for m in (
     "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli")]
 
