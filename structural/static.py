@@ -161,9 +161,12 @@ def follow_path(model: RingModel, u, state: ModelState, base: LoadLevel, target:
     while lam < 1.0 - 1e-12:
         dlam = min(dlam, 1.0 - lam)
         guess = u if last_dq is None else u + last_dq * (dlam / max(last_dlam, 1e-300))
-        out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter)
+        # a consistent Newton that has not converged in half the budget is cycling
+        out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter // 2)
+        if out is None and last_dq is not None:
+            out = newton(model, u, state, base, target, lam + dlam, tol, max_iter // 2)
         if out is None:
-            out = newton(model, guess, state, base, target, lam + dlam, tol, max_iter, secant=True)
+            out = newton(model, u, state, base, target, lam + dlam, tol, max_iter, secant=True)
         if out is None:
             dlam *= 0.5
             if dlam < sc.min_step:
