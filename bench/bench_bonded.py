@@ -2,12 +2,13 @@
 
 One process holds one LAMMPS instance per case, each on its own copy of the same bed;
 timed blocks of steps alternate between the cases (in rotating order) so that all see
-the same machine load. Prints one JSON object with medians, spreads and ratios.
+the same machine load. Prints one JSON object with medians, spreads and ratios, of CPU and wall time.
 
 Beds (both from bench_drag.dense_bed: ~20,000 disks on a 2.5 mm hexagonal lattice, in
 the walls and gravity of bench_drag):
-* ``touching``: every disk 2.5 mm (+10 nm), so every lattice neighbour is in contact
-  (3 contacts per atom): the contact network of a dense soil, bonded or not.
+* ``touching``: every disk 2.5 mm, the lattice lowered onto the floor, so that every
+  lattice neighbour touches (3 per atom, all bonded in the bonded case); unbonded,
+  gravity presses about 1.9 contacts per atom shut: the contact network of a dense soil.
 * ``dense_bed``: bench_drag's diameters (1 to 2.5 mm): few contacts; the literal bed of
   bench_drag, for our unbonded style against pair granular only.
 
@@ -60,7 +61,8 @@ CASES = {
 def write_beds(workdir: pathlib.Path, atoms: int) -> dict[str, tuple]:
     x, y, d, box = dense_bed(atoms)
     write_disk_data(workdir / "dense_bed.data", x, y, d, box)
-    write_disk_data(workdir / "touching.data", x, y, np.full(x.size, PITCH + 1e-8), box)
+    # Lowered by half a pitch, the bottom row rests on the floor: no fall before contact.
+    write_disk_data(workdir / "touching.data", x, y - PITCH / 2, np.full(x.size, PITCH), box)
     return {"dense_bed": box, "touching": box}
 
 
@@ -100,23 +102,31 @@ def main() -> None:
     workdir = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-bonded-"))
     boxes = write_beds(workdir, args.atoms)
     instances = {case: start(case, workdir, boxes[CASES[case][0]]) for case in CASES}
+    # Wall time and this process's CPU time per block: on a shared, loaded machine the
+    # CPU time is the steadier measure of the work a step takes.
     seconds = {case: [] for case in CASES}
+    cpu_seconds = {case: [] for case in CASES}
     order = list(CASES)
     for repeat in range(args.repeats):
         # Rotate the order so that a drift in machine load favours no case.
         shift = repeat % len(order)
         for case in (order[shift:] + order[:shift])[:: 1 if repeat % 2 == 0 else -1]:
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             instances[case].command(f"run {args.steps} pre no post no")
             seconds[case].append(time.perf_counter() - t0)
+            cpu_seconds[case].append(time.process_time() - c0)
 
-    def rate(case):
-        return args.atoms * args.steps / statistics.median(seconds[case])
+    def rate(case, times):
+        return args.atoms * args.steps / statistics.median(times[case])
 
     def ratio(a, b):
         """Median and spread of the per-repeat speed ratio a/b (same repeat: same load)."""
-        values = [tb / ta for ta, tb in zip(seconds[a], seconds[b])]
-        return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+        out = {}
+        for name, times in (("cpu", cpu_seconds), ("wall", seconds)):
+            values = [tb / ta for ta, tb in zip(times[a], times[b])]
+            out[name] = {"median": statistics.median(values), "min": min(values),
+                         "max": max(values)}
+        return out
 
     counts = {}
     for case, lmp in instances.items():
@@ -128,10 +138,12 @@ def main() -> None:
     report = {
         "benchmark": "pair linear/contactbond step cost",
         "atoms": args.atoms, "steps": args.steps, "repeats": args.repeats, "timestep": DT,
-        "seconds_median": {case: statistics.median(s) for case, s in seconds.items()},
-        "seconds_min": {case: min(s) for case, s in seconds.items()},
-        "seconds_max": {case: max(s) for case, s in seconds.items()},
-        "atom_steps_per_second": {case: rate(case) for case in CASES},
+        "cpu_seconds_median": {case: statistics.median(s) for case, s in cpu_seconds.items()},
+        "cpu_seconds_min": {case: min(s) for case, s in cpu_seconds.items()},
+        "cpu_seconds_max": {case: max(s) for case, s in cpu_seconds.items()},
+        "wall_seconds_median": {case: statistics.median(s) for case, s in seconds.items()},
+        "atom_steps_per_cpu_second": {case: rate(case, cpu_seconds) for case in CASES},
+        "atom_steps_per_wall_second": {case: rate(case, seconds) for case in CASES},
         "speed_bonded_over_unbonded": ratio("touching/contactbond_bonded",
                                             "touching/contactbond_unbonded"),
         "target_speed_bonded_over_unbonded_min": 0.5,
