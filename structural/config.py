@@ -50,6 +50,10 @@ class Geometry:
                      "prototype_outer_diameter", "prototype_thickness",
                      "prototype_width", "prototype_strength"):
             _positive(f"geometry.{name}", getattr(self, name))
+        scale = self.prototype_outer_diameter / self.outer_diameter
+        if abs(scale / self.similarity_ratio - 1) > 0.01:
+            raise ValueError(f"geometry.similarity_ratio must match prototype_outer_diameter / "
+                             f"outer_diameter = {scale:.4g} within 1 %, got {self.similarity_ratio}")
         if not self.thickness < self.outer_diameter / 2:
             raise ValueError(f"geometry.thickness must be < outer_diameter/2 = "
                              f"{self.outer_diameter / 2}, got {self.thickness}")
