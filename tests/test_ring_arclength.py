@@ -26,7 +26,7 @@ def test_limit_point_of_a_four_joint_ring():
     # the same peak by load stepping with ever smaller steps
     u, state, lam, step = pre.u, pre.state, 0.0, 1e-3
     while step > 1e-5:
-        out = newton(model, u, state, base, target, lam + step)
+        out = newton(model, u, state, base, target, lam + step, max_iter=12)
         if out is None:
             step /= 2
             continue
