@@ -21,7 +21,7 @@ True
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 from scipy import sparse
@@ -51,7 +51,6 @@ class LoadLevel:
 class ModelState:
     section: SectionState
     joints: JointState | None
-    hinges: list = field(default_factory=list)
 
 
 @dataclass
@@ -130,7 +129,7 @@ class RingModel:
 
     def initial_state(self) -> ModelState:
         return ModelState(self.beam.initial_state(),
-                          None if self.joints is None else self.joints.initial_state(), [])
+                          None if self.joints is None else self.joints.initial_state())
 
     def evaluate(self, u, state: ModelState, base: LoadLevel, target: LoadLevel, lam: float,
                  secant: bool = False) -> Evaluation:
@@ -162,7 +161,7 @@ class RingModel:
             ref = ref + target.nodal
         if base.nodal is not None:
             ref = ref - base.nodal
-        trial = ModelState(beam.response.state, None if jev is None else jev.state, list(state.hinges))
+        trial = ModelState(beam.response.state, None if jev is None else jev.state)
         return Evaluation(self.TT @ r, (self.TT @ K @ self.T).tocsc(), self.TT @ ref, trial, beam, jev)
 
     def node_nearest(self, angle_deg: float) -> int:
