@@ -27,6 +27,12 @@ def _positive(name: str, value: float) -> None:
         raise ValueError(f"{name} must be > 0, got {value}")
 
 
+def _integer(name: str, value, minimum: int) -> None:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer)) \
+            or int(value) != value or value < minimum:
+        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
+
+
 def _non_negative(name: str, value: float) -> None:
     if not (np.isfinite(value) and value >= 0):
         raise ValueError(f"{name} must be >= 0, got {value}")
@@ -146,8 +152,7 @@ class Lining:
             raise ValueError(f"lining.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio}")
         if self.section not in ("layered", "elastic"):
             raise ValueError(f"lining.section must be 'layered' or 'elastic', got {self.section!r}")
-        if int(self.concrete_layers) != self.concrete_layers or self.concrete_layers < 2:
-            raise ValueError(f"lining.concrete_layers must be an integer >= 2, got {self.concrete_layers}")
+        _integer("lining.concrete_layers", self.concrete_layers, 2)
         if len(self.steel_positions) != len(self.steel_areas):
             raise ValueError("lining.steel_positions and lining.steel_areas must have the same length")
         for a in self.steel_areas:
@@ -179,8 +184,7 @@ class Joints:
     def __post_init__(self) -> None:
         if self.model not in ("springs", "rigid"):
             raise ValueError(f"joints.model must be 'springs' or 'rigid', got {self.model!r}")
-        if int(self.compression_springs) != self.compression_springs or self.compression_springs < 2:
-            raise ValueError(f"joints.compression_springs must be an integer >= 2, got {self.compression_springs}")
+        _integer("joints.compression_springs", self.compression_springs, 2)
         for name in ("contact_height", "contact_stiffness", "shear_stiffness"):
             _positive(f"joints.{name}", getattr(self, name))
         for name in ("bolt_stiffness", "bolt_yield"):
@@ -233,10 +237,10 @@ class Solver:
     damping_ratio: float = 0.05
 
     def __post_init__(self) -> None:
-        if int(self.elements) != self.elements or self.elements < 12:
-            raise ValueError(f"solver.elements must be an integer >= 12, got {self.elements}")
-        if int(self.load_steps) != self.load_steps or self.load_steps < 1:
-            raise ValueError(f"solver.load_steps must be an integer >= 1, got {self.load_steps}")
+        _integer("solver.elements", self.elements, 12)
+        _integer("solver.load_steps", self.load_steps, 1)
+        _integer("solver.max_iterations", self.max_iterations, 2)
+        _integer("solver.arc_length_steps", self.arc_length_steps, 1)
         _positive("solver.tolerance", self.tolerance)
         _positive("solver.min_step", self.min_step)
         _positive("solver.collapse_convergence_ratio", self.collapse_convergence_ratio)

@@ -84,6 +84,7 @@ def analyse(config: RingConfig, table: LoadTable, model: RingModel | None = None
                             sc.damping_ratio, sc.hht_alpha, on_step=monitor)
             u, state, ev = out.u, out.state, out.evaluation
             ok = out.completed
+            lam = min(float(out.times[-1]) / sc.rise_time, 1.0)
             if ok:
                 settled = newton(model, u, state, base, target, 1.0, sc.tolerance, sc.max_iterations)
                 if settled is None:

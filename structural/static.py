@@ -138,7 +138,7 @@ def _arc_step(model, u, state, base, target, lam, dl, direction, w, tol, max_ite
         lam1 += best
         u1 = u1 + model.T @ step
         energy = abs(float(step @ ev.residual))
-        e0 = energy if e0 is None else max(e0, 1e-300)
+        e0 = energy if e0 is None else e0
         if np.abs(model.T @ step).max() > 0.5 * model.mesh.radius:
             return None
         if energy <= tol * e0 or np.abs(step).max() < 1e-12 * model.mesh.radius:

@@ -95,10 +95,14 @@ def _build(section: str, table: dict):
             raise ValueError(f"{section}.{key}: {exc}") from None
     try:
         return cls(**kwargs)
-    except ValueError as exc:
+    except (ValueError, TypeError) as exc:
         msg = str(exc)
         for key, (field, _) in KEYS[section].items():
+            if key == field:
+                continue
             msg = re.sub(rf"\b{section}\.{field}\b", f"{section}.{key} ({section}.{field} in SI)", msg)
+        if f"{section}." not in msg:
+            msg = f"[{section}]: {msg}"
         raise ValueError(msg) from None
 
 
