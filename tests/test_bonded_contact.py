@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from coupling.bonds import bond_counts, contact_records, force_chains
+from coupling.plugin import plugin_path
 from disk_beds import DECK_HEAD, write_disk_data
 
 HERE = pathlib.Path(__file__).parent
@@ -196,6 +197,46 @@ def test_bond_contacts_only_bonds_pairs_inside_the_group(lmp_with_plugin):
     two_disks(lmp, 0.002, 0.002, -1e-8)
     bond(lmp, group="one")
     assert bond_counts(lmp)["created"] == 0
+
+
+def test_bond_stretched_out_of_the_neighbor_list_is_counted_lost(lmp_with_plugin):
+    lmp, _ = lmp_with_plugin
+    two_disks(lmp, 0.002, 0.002, 0.0)
+    bond(lmp, tensile=1e9, shear=1e9)     # too strong to break before the skin is passed
+    lmp.commands_string("fix pull two move linear 1.0 0 0\nrun 700")   # 0.7 mm > skin 0.5 mm
+    counts = bond_counts(lmp)
+    assert counts["lost"] == 1 and counts["broken"] == 1 and counts["intact"] == 0
+    assert counts["broken_tension"] == 0
+    np.testing.assert_array_equal(force(lmp, 1)[0], 0.0)
+
+
+def test_plain_lammps_deck_bonds_and_reports_counts(tmp_path):
+    """A deck run by the wheel's own `lmp`: plugin load, bond, thermo output of the counts."""
+    lmp_exe = pathlib.Path(sys.executable).parent / "lmp"
+    deck = tmp_path / "in.bonded"
+    deck.write_text(DECK_HEAD + f"""
+plugin load {plugin_path()}
+newton off
+region box block -0.01 0.01 -0.01 0.01 -0.5 0.5
+create_box 1 box
+create_atoms 1 single 0 0 0
+create_atoms 1 single 0.0019999 0 0
+create_atoms 1 single 0.006 0 0
+set group all diameter 0.002 density/disc 2700
+pair_style linear/contactbond
+pair_coeff * * kn 1e8 ks 5e7 mu 0.8
+fix glue all bond/contacts tolerance 0.01 tensile 36 shear 36
+run 0
+unfix glue
+thermo_style custom step f_cavein_contacts[1] f_cavein_contacts[2] f_cavein_contacts[3]
+run 0
+""")
+    result = subprocess.run([str(lmp_exe), "-in", str(deck), "-log", "none"], cwd=tmp_path,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0, result.stdout + result.stderr
+    lines = result.stdout.splitlines()
+    header = max(k for k, line in enumerate(lines) if line.split()[:1] == ["Step"])
+    assert [float(v) for v in lines[header + 1].split()[1:]] == [1.0, 1.0, 0.0]
 
 
 def chain_deck(path: pathlib.Path, n: int = 8) -> str:
