@@ -83,6 +83,18 @@ fix flat all enforce2d
 fix g all gravity 9.81 vector 0 -1 0
 run 8000
 """)
+# Move the rank boundary: the atoms between the old and the new cut change rank and take
+# their records along (pack_exchange / unpack_exchange); then load on.
+before_balance = {}
+for part in comm.allgather(owners()):
+    before_balance.update(part)
+if comm.size == 2:
+    lmp.command("balance 1.0 x 0.3")
+lmp.command("run 2000")
+after_balance = {}
+for part in comm.allgather(owners()):
+    after_balance.update(part)
+migrated = sum(1 for t in after_balance if after_balance[t] != before_balance[t])
 counts = bond_counts(lmp)
 records = {}
 for part in gather(contact_records(lmp, library)):
@@ -96,5 +108,5 @@ if comm.rank == 0:
     out.write_text(json.dumps({
         "ranks": comm.size, "counts": counts, "x": x.tolist(), "atoms_per_rank_min": min(nlocal),
         "bonds_across_ranks": len(across), "broken_across_ranks": len(across - bonded_now),
-        "asymmetric_records": asymmetric}))
+        "asymmetric_records": asymmetric, "migrated": migrated}))
 lmp.close()

@@ -413,4 +413,5 @@ def test_two_ranks_break_the_same_bonds_as_one(tmp_path):
     assert two["counts"] == one["counts"]
     assert two["asymmetric_records"] == 0 and one["asymmetric_records"] == 0
     assert two["broken_across_ranks"] > 0, "no bond across the rank boundary broke"
+    assert two["migrated"] > 50, "too few atoms changed rank: records did not travel"
     np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-10)
