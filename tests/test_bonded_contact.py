@@ -118,6 +118,15 @@ def test_unbonded_contact_slides_at_mu_fn_after_an_elastic_ks_branch(lmp_with_pl
     np.testing.assert_allclose(pair[:, 0], KN * sliding_overlap(0.002, overlap, steps), rtol=1e-6)
     # The pair's numbers are the force the disk feels.
     np.testing.assert_allclose(np.hypot(*forces.T), np.hypot(*pair.T), rtol=1e-12)
+    # Each disk's torque is the moment of its force applied at the middle of the overlap.
+    ids = lmp.numpy.extract_atom("id")
+    x = lmp.numpy.extract_atom("x")[np.argsort(ids)][:2, :2]
+    contact = 0.5 * (x[0] + x[1])
+    for atom in (1, 2):
+        f, torque = force(lmp, atom)
+        arm = contact - x[atom - 1]
+        assert torque[2] == pytest.approx(arm[0] * f[1] - arm[1] * f[0], rel=1e-9)
+        assert abs(torque[2]) > 1e-3
     assert stick.sum() > 100 and (~stick).sum() > 100
 
 
