@@ -96,6 +96,7 @@ for part in comm.allgather(owners()):
     after_balance.update(part)
 migrated = sum(1 for t in after_balance if after_balance[t] != before_balance[t])
 counts = bond_counts(lmp)
+lmp.command(f"write_restart {workdir / f'bonded_bed_{comm.size}.restart'}")
 records = {}
 for part in gather(contact_records(lmp, library)):
     for i, j, fn, fs, b in zip(part["i"], part["j"], part["fn"], part["fs"], part["bonded"]):

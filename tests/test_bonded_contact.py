@@ -424,3 +424,26 @@ def test_two_ranks_break_the_same_bonds_as_one(tmp_path):
     assert two["broken_across_ranks"] > 0, "no bond across the rank boundary broke"
     assert two["migrated"] > 50, "too few atoms changed rank: records did not travel"
     np.testing.assert_allclose(two["x"], one["x"], rtol=0, atol=1e-10)
+
+
+@pytest.mark.mpi
+def test_a_two_rank_restart_reads_back_in_serial_with_its_bonds(tmp_path, lmp_with_plugin):
+    mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
+    out = tmp_path / "ranks2.json"
+    run = subprocess.run([mpiexec, "-n", "2", sys.executable, str(HERE / "mpi_bond_check.py"),
+                          str(tmp_path), str(out)], capture_output=True, text=True, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    two = json.loads(out.read_text())
+    lmp, library = lmp_with_plugin
+    lmp.commands_string(f"""
+atom_modify map array
+newton off
+read_restart {tmp_path / 'bonded_bed_2.restart'}
+comm_modify vel yes
+run 0
+""")
+    counts = bond_counts(lmp)
+    assert counts["created"] == two["counts"]["created"]
+    assert counts["intact"] == two["counts"]["intact"] and counts["broken"] == two["counts"]["broken"]
+    records = contact_records(lmp, library)
+    assert records["i"].size == 2 * counts["intact"] and records["bonded"].all()
