@@ -22,8 +22,7 @@ constexpr double kPi = 3.14159265358979323846;
 
 FixDarcyDrag::FixDarcyDrag(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), xlo_(0.0), ylo_(0.0), dx_(0.0), dy_(0.0), nx_(0), ny_(0),
-    thickness_(1.0), drag_local_{0.0, 0.0, 0.0}, drag_total_{0.0, 0.0, 0.0}, reduced_(false),
-    extlist_{1, 1, 0}
+    thickness_(1.0), totals_{0.0, 0.0, 0.0}, totals_current_(false), extlist_{1, 1, 0}
 {
   if (narg < 9)
     error->all(FLERR,
@@ -77,6 +76,8 @@ FixDarcyDrag::FixDarcyDrag(LAMMPS *lmp, int narg, char **arg) :
                  arg[iarg]);
     }
   }
+
+  update_gradient_table();
 
   vector_flag = 1;
   size_vector = 3;
@@ -135,54 +136,99 @@ void FixDarcyDrag::post_force(int /*vflag*/)
 // cell-centred pressures (linear extrapolation in the outer half cells). The force field
 // is then continuous across cell faces, so a particle crossing a face sees no jump, and a
 // linear pressure field (hydrostatic, uniform gradient) is reproduced exactly.
+//
+// Within the square between four cell centres the interpolant's gradient is
+//   dp/dx = A + B ty,  dp/dy = C + D tx   (tx, ty in [0, 1] across the square),
+// so set_pressure() stores A, B, C, D per square and the step loop, which runs every
+// timestep over every atom, does four loads and two multiply-adds.
+void FixDarcyDrag::update_gradient_table()
+{
+  const int sx = nx_ - 1, sy = ny_ - 1;
+  gradient_.resize((size_t) 4 * sx * sy);
+  const double *p = pressure_.data();
+  for (int j = 0; j < sy; ++j)
+    for (int i = 0; i < sx; ++i) {
+      const size_t k = (size_t) j * nx_ + i;
+      const double p00 = p[k], p10 = p[k + 1], p01 = p[k + nx_], p11 = p[k + nx_ + 1];
+      double *g = &gradient_[4 * ((size_t) j * sx + i)];
+      g[0] = (p10 - p00) / dx_;
+      g[1] = ((p11 - p01) - (p10 - p00)) / dx_;
+      g[2] = (p01 - p00) / dy_;
+      g[3] = ((p11 - p10) - (p01 - p00)) / dy_;
+    }
+}
+
 void FixDarcyDrag::apply_drag()
 {
+  // Everything the loop reads is copied to locals: the stores into f could otherwise alias
+  // the fix's members and force a reload of each one for every atom.
+  double *const *const x = atom->x;
+  double *const *const f = atom->f;
+  const double *const radius = atom->radius;
+  const int *const mask = atom->mask;
+  const int nlocal = atom->nlocal, bit = groupbit;
+  const double xlo = xlo_, ylo = ylo_, inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
+  // Grid coordinates s = position / cell - 1/2 put cell centres on whole numbers; the grid
+  // spans s in [-1/2, n - 1/2].
+  const double sx_hi = nx_ - 0.5, sy_hi = ny_ - 0.5;
+  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
+  const double minus_volume_factor = -kPi * thickness_;
+  const double *const table = gradient_.data();
+
+  for (int a = 0; a < nlocal; ++a) {
+    if (!(mask[a] & bit)) continue;
+    const double sx = (x[a][0] - xlo) * inv_dx - 0.5, sy = (x[a][1] - ylo) * inv_dy - 0.5;
+    if (!(sx >= -0.5 && sx <= sx_hi && sy >= -0.5 && sy <= sy_hi)) continue;
+    // Truncation equals floor here: negative s only occurs in the first half cell, where
+    // both give the first square after clamping.
+    int i = (int) sx, j = (int) sy;
+    i = i > last_i ? last_i : i;
+    j = j > last_j ? last_j : j;
+    const double tx = sx - i, ty = sy - j;
+    const double *g = table + 4 * (j * squares_x + i);
+    const double scale = minus_volume_factor * radius[a] * radius[a];
+    double *fa = f[a];
+    fa[0] += scale * (g[0] + g[1] * ty);
+    fa[1] += scale * (g[2] + g[3] * tx);
+  }
+  totals_current_ = false;
+}
+
+// The totals are asked for rarely (thermo output, the Python driver), so they are summed
+// here rather than in the step loop; positions have not moved since post_force().
+void FixDarcyDrag::sum_totals()
+{
   double **x = atom->x;
-  double **f = atom->f;
   const double *radius = atom->radius;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double xhi = xlo_ + nx_ * dx_, yhi = ylo_ + ny_ * dy_;
-  const double *p = pressure_.data();
   const double inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
-  const double disk_volume_factor = kPi * thickness_;
-
-  double fx_sum = 0.0, fy_sum = 0.0, outside = 0.0;
+  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
+  const double minus_volume_factor = -kPi * thickness_;
+  double local[3] = {0.0, 0.0, 0.0};
   for (int a = 0; a < nlocal; ++a) {
     if (!(mask[a] & groupbit)) continue;
-    const double xa = x[a][0], ya = x[a][1];
-    if (!(xa >= xlo_ && xa <= xhi && ya >= ylo_ && ya <= yhi)) {
-      outside += 1.0;
+    const double sx = (x[a][0] - xlo_) * inv_dx - 0.5, sy = (x[a][1] - ylo_) * inv_dy - 0.5;
+    if (!(sx >= -0.5 && sx <= nx_ - 0.5 && sy >= -0.5 && sy <= ny_ - 0.5)) {
+      local[2] += 1.0;
       continue;
     }
-    const double sx = (xa - xlo_) * inv_dx - 0.5, sy = (ya - ylo_) * inv_dy - 0.5;
-    const int i = std::clamp((int) std::floor(sx), 0, nx_ - 2);
-    const int j = std::clamp((int) std::floor(sy), 0, ny_ - 2);
-    const double tx = sx - i, ty = sy - j;
-    const size_t k = (size_t) j * nx_ + i;
-    const double p00 = p[k], p10 = p[k + 1], p01 = p[k + nx_], p11 = p[k + nx_ + 1];
-    const double dpdx = ((1.0 - ty) * (p10 - p00) + ty * (p11 - p01)) * inv_dx;
-    const double dpdy = ((1.0 - tx) * (p01 - p00) + tx * (p11 - p10)) * inv_dy;
-    const double volume = disk_volume_factor * radius[a] * radius[a];
-    const double fx = -volume * dpdx, fy = -volume * dpdy;
-    f[a][0] += fx;
-    f[a][1] += fy;
-    fx_sum += fx;
-    fy_sum += fy;
+    int i = (int) sx, j = (int) sy;
+    i = i > last_i ? last_i : i;
+    j = j > last_j ? last_j : j;
+    const double *g = gradient_.data() + 4 * ((size_t) j * squares_x + i);
+    const double scale = minus_volume_factor * radius[a] * radius[a];
+    local[0] += scale * (g[0] + g[1] * (sy - j));
+    local[1] += scale * (g[2] + g[3] * (sx - i));
   }
-  drag_local_[0] = fx_sum;
-  drag_local_[1] = fy_sum;
-  drag_local_[2] = outside;
-  reduced_ = false;
+  MPI_Allreduce(local, totals_, 3, MPI_DOUBLE, MPI_SUM, world);
+  totals_current_ = true;
 }
 
 double FixDarcyDrag::compute_vector(int n)
 {
-  if (!reduced_) {
-    MPI_Allreduce(drag_local_, drag_total_, 3, MPI_DOUBLE, MPI_SUM, world);
-    reduced_ = true;
-  }
-  return drag_total_[n];
+  if (!totals_current_) sum_totals();
+  return totals_[n];
 }
 
 void FixDarcyDrag::geometry(double *out) const
@@ -197,6 +243,8 @@ void FixDarcyDrag::geometry(double *out) const
 void FixDarcyDrag::set_pressure(const double *p)
 {
   std::copy(p, p + pressure_.size(), pressure_.begin());
+  update_gradient_table();
+  totals_current_ = false;
 }
 
 // Exact disk/cell overlap areas of the group's owned atoms, summed over ranks; every
@@ -246,4 +294,5 @@ void FixDarcyDrag::restart(char *buf)
     error->all(FLERR, "Fix darcy/drag restart holds a {}x{} grid but the fix defines {}x{}",
                (int) values[0], (int) values[1], nx_, ny_);
   std::copy(values + 2, values + 2 + pressure_.size(), pressure_.begin());
+  update_gradient_table();
 }

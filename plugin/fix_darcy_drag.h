@@ -32,15 +32,17 @@ class FixDarcyDrag : public Fix {
   int nx_, ny_;
   double thickness_;
   std::vector<double> pressure_;    // cell-centred, index j * nx + i
+  std::vector<double> gradient_;    // A, B, C, D per square between four cell centres
 
-  double drag_local_[3];    // fx, fy, atoms outside, on this rank, last step
-  double drag_total_[3];
-  bool reduced_;
+  double totals_[3];    // fx, fy, atoms outside: over all ranks, at the last step
+  bool totals_current_;
   int extlist_[3];
 
   double parse_number(const char *keyword, const char *text);
   int parse_count(const char *keyword, const char *text);
   void apply_drag();
+  void update_gradient_table();
+  void sum_totals();
 };
 
 }    // namespace LAMMPS_NS
