@@ -45,6 +45,10 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--disks", type=int, default=900, help="number of disks (default 900, >= 50)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
+
+    from structural.cli import register as register_ring
+
+    register_ring(commands)
     return parser
 
 
