@@ -35,12 +35,27 @@ def test_bed_is_reused_from_its_key(small_bed):
 
 
 def test_bed_at_rest_weight_balances_wall_reactions(small_bed):
-    # Measured at the end of consolidation, on the state that was written.
+    # Measured at static rest, on the state that the leakage stage starts from.
     fx, fy = small_bed.wall_reaction
     assert fy == pytest.approx(small_bed.weight, rel=0.02)
     assert abs(fx) < 0.02 * small_bed.weight
     pressure = np.array(small_bed.sector_pressure_kpa)
     assert pressure.shape == (SECTORS,) and pressure[0] > 0 and np.all(pressure >= -1e-9)
+
+
+def test_bonded_bed_has_bonds_between_touching_disks(small_bed, tmp_path):
+    # In a 2D disk packing at rest each disk touches about three to four others.
+    assert 1.0 < 2 * small_bed.bonds / small_bed.atoms < 5.0
+    assert small_bed.at_rest.is_file()
+    lmp, _ = open_bed(SMALL, small_bed, log=tmp_path / "log.lammps", source="restart")
+    try:
+        from coupling.bonds import bond_counts
+
+        lmp.command("run 100")
+        counts = bond_counts(lmp)
+        assert counts["intact"] == small_bed.bonds
+    finally:
+        lmp.close()
 
 
 def test_reloaded_bed_sectors_add_up_to_the_wall_force(small_bed, tmp_path):

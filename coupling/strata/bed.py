@@ -2,11 +2,14 @@
 
 A bed folder ``<cache>/bed-<key>/`` holds ``bed.restart`` (binary restart: positions, radii
 and, once bonded, the bond state), ``bed.data`` (a data file for other tools) and
-``bed.json`` (what was measured). ``bed.json`` is written last, atomically: a folder
-without it is an unfinished build and is built again.
+``bed.json`` (what was measured). Stage 2 bonds the bed (when bonds are on) and brings it
+to a static rest; ``at_rest.restart`` holds that state, where the leakage stage starts, and
+the loads in ``bed.json`` are measured on it. ``bed.json`` is written last, atomically: a
+folder without it is an unfinished build and is built again.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -24,7 +27,8 @@ EXPAND_TIME = 0.02      # s: radius growth from the loose cloud to full size
 RELAX_TIME = 0.01       # s: frictionless relaxation in the closed box
 MAX_SETTLE_TIME = 1.0   # s: upper bound on settling under gravity
 SETTLE_SPEED = 1e-3     # m/s: rms speed below which the bed counts as at rest
-STATIC_TIME = 0.1       # s: final phase under viscous damping only
+STATIC_TIME = 0.3       # s: longest final phase under viscous damping only
+STATIC_SPEED = 1e-4     # m/s: rms speed that ends it
 STATIC_RELAXATION = 3e-4  # s: relaxation time m/gamma of a mean disk in that phase
 
 
@@ -42,10 +46,17 @@ class Bed:
     weight: float
     wall_reaction: tuple[float, float]
     sector_pressure_kpa: tuple[float, ...]
+    bonds: int = 0
 
     @property
     def restart(self) -> pathlib.Path:
+        """The consolidated bed before bonding (binary restart, contact history included)."""
         return self.folder / "bed.restart"
+
+    @property
+    def at_rest(self) -> pathlib.Path:
+        """The bed at static rest, bonded when bonds are on: the start of the leakage stage."""
+        return self.folder / "at_rest.restart"
 
     @property
     def data(self) -> pathlib.Path:
@@ -86,16 +97,16 @@ def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
     return dict(model_variables(config), data=loose_data, scale=scale,
                 expand_steps=int(EXPAND_TIME / dt), relax_steps=int(RELAX_TIME / dt),
                 settle_steps=int(MAX_SETTLE_TIME / dt), settle_speed=SETTLE_SPEED,
-                static_steps=int(STATIC_TIME / dt), static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
                 out_restart=folder / "bed.restart", out_data=folder / "bed.data")
 
 
 def open_bed(config: StrataConfig, bed: "Bed", log: pathlib.Path | None = None, comm=None,
-             source: str = "data"):
+             source: str = "data", setup: bool = True):
     """A LAMMPS instance holding ``bed`` with all its forces set up (``strata_state.in``).
 
     Returns ``(lmp, plugin_library)``. ``source`` is ``"data"`` (the consolidated bed) or
-    ``"restart"`` (with the bond state).
+    ``"restart"`` (the bonded bed, with its bond state). With ``setup=False`` the instance
+    only has the plugin loaded, for a deck that includes ``strata_state.in`` itself.
     """
     import lammps
 
@@ -105,7 +116,9 @@ def open_bed(config: StrataConfig, bed: "Bed", log: pathlib.Path | None = None, 
     args = ["-log", str(log) if log else "none", "-screen", "none", "-nocite"]
     lmp = lammps.lammps(cmdargs=args) if comm is None else lammps.lammps(comm=comm, cmdargs=args)
     library = load_plugin(lmp)
-    path = bed.data if source == "data" else bed.restart
+    if not setup:
+        return lmp, library
+    path = bed.data if source == "data" else bed.at_rest
     run_deck(lmp, "strata_state.in", dict(model_variables(config), bed=path, bed_format=source))
     return lmp, library
 
@@ -127,8 +140,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
 
     from coupling.decks import run_deck
     from coupling.plugin import load_plugin
-    from coupling.strata.measure import bed_porosity, bed_surface, bed_weight, wall_reaction
-    from coupling.strata.sectors import sector_loads, wall_contacts
+    from coupling.strata.measure import bed_porosity, bed_surface
 
     folder = cache / f"bed-{config.bed_key()}"
     existing = load_bed(folder)
@@ -151,21 +163,46 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     try:
         library = load_plugin(lmp)
         run_deck(lmp, "strata_pack.in", pack_variables(config, folder / "loose.data", scale, folder))
-        settle_time = lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME + STATIC_TIME)
+        settle_time = lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME)
         surface = bed_surface(lmp)
         porosity = bed_porosity(lmp, library, config, surface)
         atoms = int(lmp.get_natoms())
-        weight, reaction = bed_weight(lmp), wall_reaction(lmp)
-        at_rest = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
     finally:
         lmp.close()
     bed = Bed(folder=folder, key=config.bed_key(), atoms=atoms, porosity=porosity, surface=surface,
-              timestep=stable_timestep(config), settle_time=settle_time, weight=weight,
-              wall_reaction=reaction, sector_pressure_kpa=tuple(float(v) for v in at_rest.pressure_kpa))
+              timestep=stable_timestep(config), settle_time=settle_time, weight=0.0,
+              wall_reaction=(0.0, 0.0), sector_pressure_kpa=())
+    bed = bring_to_rest(config, bed, comm)
     if rank == 0:
         _write_json(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
                                           for k, v in asdict(bed).items()})
     return bed
+
+
+def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
+    """Stage 2 (``strata_bond.in``): bond the bed, bring it to static rest, measure its loads."""
+    from coupling.bonds import bond_counts
+    from coupling.decks import run_deck
+    from coupling.strata.measure import bed_weight, wall_reaction
+    from coupling.strata.sectors import sector_loads, wall_contacts
+
+    lmp, _ = open_bed(config, bed, log=bed.folder / "rest.log", comm=comm, setup=False)
+    try:
+        b = config.bonds
+        run_deck(lmp, "strata_bond.in", dict(
+            model_variables(config), bed=bed.data, bed_format="data",
+            bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance,
+            tensile_strength=b.tensile_strength, shear_strength=b.shear_strength,
+            static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
+            static_steps=int(STATIC_TIME / bed.timestep), settle_speed=STATIC_SPEED,
+            out_restart=bed.at_rest))
+        loads = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
+        return dataclasses.replace(
+            bed, bonds=int(bond_counts(lmp)["intact"]), weight=bed_weight(lmp),
+            wall_reaction=wall_reaction(lmp),
+            sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
+    finally:
+        lmp.close()
 
 
 def _write_json(path: pathlib.Path, payload: dict) -> None:
