@@ -1,0 +1,309 @@
+"""The two-way coupled leakage run: open the tunnel wall and follow the erosion.
+
+Every coupling interval (the paper's 0.01 s, the fluid field held fixed within it):
+
+1. the plugin hands back the solid fraction of each flow cell (all ranks, summed);
+2. porosity of each cell's soil part -> 3D porosity -> Kozeny-Carman conductivity;
+3. rank 0 solves the Darcy flow (the opening's cells at p = 0 once it is open) and the
+   pore pressure is broadcast and handed to ``fix darcy/drag`` on every rank;
+4. LAMMPS advances the disks by one interval;
+5. disks that passed the opening into the tunnel are deleted and counted (the inrush);
+   wall loads, monitoring layers, bonds and porosity are recorded, every row flushed.
+
+Units: SI throughout (m, s, kg, N, Pa), loads per metre of tunnel.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import pathlib
+import tempfile
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from coupling.cells import area_porosity, open_fraction
+from coupling.flow import GAMMA_W, solve_darcy, build_tunnel_flow
+from coupling.grid import CellGrid
+from coupling.permeability import SOILS, KozenyCarman, porosity_3d_from_area
+from coupling.run_config import RunConfig
+
+STATE = "checkpoint.json"
+
+
+class RunStopped(RuntimeError):
+    """The run was stopped by one of its checks; the outputs hold every interval before."""
+
+
+@dataclass
+class CouplingState:
+    """What the coupling loop carries from one interval to the next (and into checkpoints)."""
+
+    interval: int = 0
+    time: float = 0.0
+    inrush_mass: float = 0.0
+    inrush_count: int = 0
+    opened: bool = False
+    rows: int = 0
+
+
+@dataclass(frozen=True)
+class FlowSetup:
+    grid: CellGrid
+    model: object
+    open_share: np.ndarray
+    law: KozenyCarman
+
+
+def flow_setup(config: RunConfig, bed_porosity: float) -> FlowSetup:
+    strata = config.strata
+    box = (0.0, strata.domain.width, 0.0, strata.domain.height)
+    grid = CellGrid.covering(*box, config.coupling.cell)
+    model = build_tunnel_flow(grid, strata.tunnel_geometry, strata.opening_deg, config.water_table,
+                              domain=box)
+    # Kozeny-Carman is anchored on the bed as built: its measured area porosity, in 3D,
+    # carries the soil's measured conductivity.
+    n0 = float(porosity_3d_from_area(bed_porosity))
+    law = KozenyCarman.for_soil(SOILS[config.coupling.soil], n0=n0)
+    return FlowSetup(grid=grid, model=model, open_share=open_fraction(grid, strata.tunnel_geometry), law=law)
+
+
+def cell_fields(setup: FlowSetup, solid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Area porosity (NaN outside the soil) and conductivity (m/s) of every cell."""
+    n2 = area_porosity(solid, setup.open_share)
+    soil = np.isfinite(n2)
+    conductivity = np.ones_like(n2)
+    conductivity[soil] = setup.law.conductivity(porosity_3d_from_area(n2[soil]))
+    return n2, conductivity
+
+
+def solve_flow(setup: FlowSetup, conductivity: np.ndarray, opened: bool, method: str):
+    """Flow field with the opening drained (opened) or the whole tunnel sealed."""
+    model = setup.model
+    if opened:
+        return model.solve(conductivity, method=method)
+    return solve_darcy(setup.grid, conductivity, model.boundary, active=model.active,
+                       open_x=model.open_x, open_y=model.open_y, gamma_w=model.gamma_w, method=method)
+
+
+def leak_variables(config: RunConfig, setup: FlowSetup, out: pathlib.Path) -> dict[str, object]:
+    from coupling.strata.bed import model_variables
+
+    g = setup.grid
+    steps = config.steps_per_interval
+    ring = config.strata.tunnel_geometry
+    return dict(model_variables(config.strata), dt=config.timestep,
+                grid=f"{g.x0} {g.y0} {g.dx} {g.dy} {g.nx} {g.ny}", gamma_w=GAMMA_W,
+                water_table=config.water_table,
+                # A disk counts as inrush once its centre is a smallest radius inside the ring.
+                inrush_r=ring.radius - 0.5 * config.strata.particles.d_min,
+                dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
+                thermo_every=steps * config.coupling.snapshot_every)
+
+
+def open_wall(lmp, config: RunConfig) -> None:
+    x, y, r = config.strata.pocket
+    for name, value in (("pocket_x", x), ("pocket_y", y), ("pocket_r", r)):
+        lmp.command(f'variable {name} string "{value}"')
+    from coupling.decks import deck_folder
+
+    lmp.file(str(deck_folder() / "common" / "tunnel_wall_open.in"))
+
+
+def _write_json(path: pathlib.Path, payload: dict) -> None:
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
+        json.dump(payload, stream, indent=2)
+    os.replace(stream.name, path)
+
+
+def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
+                comm=None, resume: bool = False, progress: bool = True, stop_after: int | None = None):
+    """Run the coupled leakage stage into ``out``; returns the final :class:`CouplingState`.
+
+    ``comm`` is an mpi4py communicator (None: serial). ``resume`` continues from the last
+    checkpoint in ``out``. ``stop_after`` ends the run after that many intervals (tests).
+    """
+    from coupling.bonds import bond_counts
+    from coupling.decks import run_deck
+    from coupling.monitor import layer_settlement, pick_layers
+    from coupling.plugin import DarcyDragFix
+    from coupling.run_outputs import RunOutputs
+    from coupling.strata.bed import build_bed, open_bed
+    from coupling.strata.sectors import sector_loads, wall_contacts
+
+    rank = 0 if comm is None else comm.rank
+    out = pathlib.Path(out)
+    if rank == 0:
+        (out / "dumps").mkdir(parents=True, exist_ok=True)
+    if comm is not None:
+        comm.Barrier()
+    bed = build_bed(config.strata, cache or out / "beds", comm)
+    setup = flow_setup(config, bed.porosity)
+
+    state = CouplingState()
+    start_file = bed.at_rest
+    if resume:
+        if not (out / STATE).is_file():
+            raise FileNotFoundError(f"--resume: no checkpoint in {out} ({STATE} missing)")
+        saved = json.loads((out / STATE).read_text())
+        start_file = out / saved.pop("restart")
+        state = CouplingState(**saved)
+
+    lmp, library = open_bed(config.strata, bed, log=out / ("log.lammps" if not resume else "log.resume.lammps"),
+                            comm=comm, setup=False)
+    outputs = None
+    try:
+        variables = leak_variables(config, setup, out)
+        variables.update(bed=start_file, bed_format="restart")
+        if resume:
+            # Dumps of a resumed run go on with new file names: the restart's step numbers.
+            variables["dump_file"] = out / "dumps" / "atoms.*.dump"
+        run_deck(lmp, "strata_leak.in", variables)
+        if state.opened:
+            open_wall(lmp, config)
+        fix = DarcyDragFix.attach(lmp, library, "water")
+        layers = pick_layers(lmp, config.strata, comm)
+        if rank == 0:
+            outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None)
+        steps = config.steps_per_interval
+        total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
+        bar = _progress(total, state.interval, progress and rank == 0)
+        first_run = True
+        while state.interval < total:
+            if not state.opened and state.time >= config.strata.opening.open_time - 1e-12:
+                open_wall(lmp, config)
+                state.opened = True
+            solid = fix.solid_fraction()
+            porosity, conductivity = cell_fields(setup, solid)
+            flow = None
+            if rank == 0:
+                flow = solve_flow(setup, conductivity, state.opened, config.coupling.flow_method)
+                pressure = np.ascontiguousarray(flow.pressure_for_drag)
+            else:
+                pressure = np.empty(setup.grid.shape)
+            if comm is not None:
+                comm.Bcast(pressure, root=0)
+            fix.set_pressure(pressure)
+            lmp.command(f"run {steps} {'pre yes' if first_run else 'pre no'} post no")
+            first_run = False
+            state.interval += 1
+            state.time = state.interval * steps * config.timestep
+
+            _check_speed(lmp, config, state)
+            inrush_mass, inrush_count = _inside_tunnel(lmp, config, comm)
+            if inrush_count:
+                # IDs are kept (compress no): the monitoring layers track disks by ID.
+                lmp.command("delete_atoms region tunnel_inside compress no")
+            state.inrush_mass += inrush_mass
+            state.inrush_count += inrush_count
+
+            loads = sector_loads(config.strata.tunnel_geometry, *wall_contacts(lmp))
+            settlement = layer_settlement(lmp, layers, comm)
+            counts = bond_counts(lmp)
+            drag = fix.total_drag()
+            outside = fix.atoms_outside()
+            if rank == 0:
+                soil = np.isfinite(porosity)
+                outputs.row(dict(
+                    time_s=state.time, sector_pressure_kpa=loads.pressure_kpa,
+                    sector_shear_kpa=loads.shear_kpa, layer_settlement_m=settlement,
+                    inrush_mass_kg_per_m=state.inrush_mass, inrush_count=state.inrush_count,
+                    flow_rate_m3_s_per_m=flow.opening_flow_rate if state.opened else 0.0,
+                    porosity_mean=float(np.nanmean(porosity)), porosity_max=float(np.nanmax(porosity[soil])),
+                    bonds_intact=counts["intact"], bonds_broken=counts["broken"],
+                    drag_x_N_per_m=drag[0], drag_y_N_per_m=drag[1], atoms_outside_grid=outside,
+                    opened=int(state.opened)))
+                state.rows += 1
+            if state.interval % config.coupling.snapshot_every == 0:
+                _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank)
+            if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
+                _checkpoint(lmp, out, state, rank, comm)
+            if rank == 0:
+                bar.update()
+                bar.set_postfix(t=f"{state.time:.2f}s", inrush=f"{state.inrush_mass:.3g}kg/m",
+                                bonds_broken=counts["broken"])
+        if rank == 0:
+            bar.close()
+        return state
+    except Exception as error:
+        if "Lost atoms" in str(error):
+            raise RunStopped(f"disks left the box at t = {state.time:.4g} s (lost atoms): the run "
+                             f"was unstable; outputs in {out} hold every interval before") from error
+        raise
+    finally:
+        if outputs is not None:
+            outputs.close()
+        lmp.close()
+
+
+def _check_speed(lmp, config: RunConfig, state: CouplingState) -> None:
+    speed = lmp.extract_compute("max_speed", 0, 0)
+    if not math.isfinite(speed) or speed > config.coupling.max_speed:
+        raise RunStopped(
+            f"a disk moves at {speed:.3g} m/s at t = {state.time:.4g} s (limit coupling.max_speed_m_s = "
+            f"{config.coupling.max_speed} m/s): the run is unstable (timestep {config.timestep:.3g} s); "
+            "the outputs hold every interval before")
+
+
+def _inside_tunnel(lmp, config: RunConfig, comm) -> tuple[float, int]:
+    """Mass (kg/m) and number of the disks whose centre passed into the tunnel (collective)."""
+    n = lmp.extract_global("nlocal")
+    xy = lmp.numpy.extract_atom("x")[:n, :2]
+    mass = lmp.numpy.extract_atom("rmass")[:n]
+    ring = config.strata.tunnel_geometry
+    # The same radius as the deck's region tunnel_inside, which deletes them.
+    inside = np.hypot(xy[:, 0] - ring.cx, xy[:, 1] - ring.cy) < ring.radius - 0.5 * config.strata.particles.d_min
+    local = np.array([mass[inside].sum(), inside.sum()], dtype=float)
+    if comm is not None and comm.size > 1:
+        local = comm.allreduce(local)
+    return float(local[0]), int(round(local[1]))
+
+
+def _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank) -> None:
+    from coupling.bonds import force_chains
+
+    chains = force_chains(lmp, library)
+    ids = lmp.numpy.extract_atom("id")[: lmp.extract_global("nlocal")]
+    xy = lmp.numpy.extract_atom("x")[: lmp.extract_global("nlocal"), :2]
+    if comm is not None and comm.size > 1:
+        gathered = comm.gather((chains, ids.copy(), xy.copy()), root=0)
+        if rank == 0:
+            chains = {k: np.concatenate([g[0][k] for g in gathered]) for k in chains}
+            ids = np.concatenate([g[1] for g in gathered])
+            xy = np.concatenate([g[2] for g in gathered])
+    if rank != 0:
+        return
+    order = np.argsort(ids)
+    position = {"x": xy[order, 0], "y": xy[order, 1]}
+    i_at = np.searchsorted(ids[order], chains["i"])
+    j_at = np.searchsorted(ids[order], chains["j"])
+    contacts = dict(chains, xi=position["x"][i_at], yi=position["y"][i_at],
+                    xj=position["x"][j_at], yj=position["y"][j_at])
+    head = flow.head if flow is not None else np.full(porosity.shape, np.nan)
+    pressure = flow.pressure if flow is not None else np.full(porosity.shape, np.nan)
+    outputs.snapshot(state.interval, state.time, dict(porosity=porosity, conductivity_m_s=conductivity,
+                                                       head_m=head, pore_pressure_pa=pressure), contacts)
+
+
+def _checkpoint(lmp, out: pathlib.Path, state: CouplingState, rank: int, comm) -> None:
+    """A binary restart named by its interval, then the coupling state that points at it.
+
+    The state file is replaced last, so a kill at any moment leaves a state file whose
+    restart exists and matches it; older restarts are removed only after that.
+    """
+    name = f"checkpoint.{state.interval}.restart"
+    lmp.command(f"write_restart {out / name}")
+    if rank == 0:
+        _write_json(out / STATE, dict(asdict(state), restart=name))
+        for old in out.glob("checkpoint.*.restart"):
+            if old.name != name:
+                old.unlink()
+    if comm is not None:
+        comm.Barrier()
+
+
+def _progress(total: int, done: int, enabled: bool):
+    from tqdm import tqdm
+
+    return tqdm(total=total, initial=done, disable=not enabled, unit="interval", desc="leakage")
