@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from coupling.cells import area_porosity, open_fraction
-from coupling.flow import GAMMA_W, solve_darcy, build_tunnel_flow
+from coupling.flow import GAMMA_W, build_tunnel_flow, harmonic_fill, solve_darcy
 from coupling.grid import CellGrid
 from coupling.permeability import SOILS, KozenyCarman, porosity_3d_from_area
 from coupling.run_config import RunConfig
@@ -50,10 +50,14 @@ class CouplingState:
 
 @dataclass(frozen=True)
 class FlowSetup:
+    """The flow side of the coupling, built once: grid, boundary set-up, cut-cell shares,
+    the Kozeny-Carman law, and the tunnel cells behind the opening (``pocket``)."""
+
     grid: CellGrid
     model: object
     open_share: np.ndarray
     law: KozenyCarman
+    pocket: np.ndarray
 
 
 def flow_setup(config: RunConfig, bed_porosity: float) -> FlowSetup:
@@ -66,7 +70,12 @@ def flow_setup(config: RunConfig, bed_porosity: float) -> FlowSetup:
     # carries the soil's measured conductivity.
     n0 = float(porosity_3d_from_area(bed_porosity))
     law = KozenyCarman.for_soil(SOILS[config.coupling.soil], n0=n0)
-    return FlowSetup(grid=grid, model=model, open_share=open_fraction(grid, strata.tunnel_geometry), law=law)
+    px, py, pr = strata.pocket
+    x, y = grid.centres()
+    reach = pr + 0.5 * np.hypot(grid.dx, grid.dy)
+    pocket = ~model.active & (np.hypot(x - px, y - py) <= reach)
+    return FlowSetup(grid=grid, model=model, open_share=open_fraction(grid, strata.tunnel_geometry),
+                     law=law, pocket=pocket)
 
 
 def cell_fields(setup: FlowSetup, solid: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -79,12 +88,24 @@ def cell_fields(setup: FlowSetup, solid: np.ndarray) -> tuple[np.ndarray, np.nda
 
 
 def solve_flow(setup: FlowSetup, conductivity: np.ndarray, opened: bool, method: str):
-    """Flow field with the opening drained (opened) or the whole tunnel sealed."""
+    """Flow field with the opening drained (opened) or the whole tunnel sealed, and the pore
+    pressure to hand to the drag fix on every cell.
+
+    Behind a closed wall the tunnel cells take the harmonic extension of the soil's pressure,
+    so the wall's neighbours feel no gradient towards it (the water load on the wall is not
+    an earth pressure). Behind the opening the tunnel is at atmospheric pressure: those
+    cells are held at p = 0, so the disks at the opening feel the full gradient out of the
+    soil rather than the flat field an extension would give them.
+    """
     model = setup.model
-    if opened:
-        return model.solve(conductivity, method=method)
-    return solve_darcy(setup.grid, conductivity, model.boundary, active=model.active,
-                       open_x=model.open_x, open_y=model.open_y, gamma_w=model.gamma_w, method=method)
+    if not opened:
+        field = solve_darcy(setup.grid, conductivity, model.boundary, active=model.active,
+                            open_x=model.open_x, open_y=model.open_y, gamma_w=model.gamma_w, method=method)
+        return field, field.pressure_for_drag
+    field = model.solve(conductivity, method=method)
+    known = model.active | setup.pocket
+    values = np.where(model.active, field.pressure, 0.0)
+    return field, harmonic_fill(values, known)
 
 
 def leak_variables(config: RunConfig, setup: FlowSetup, out: pathlib.Path) -> dict[str, object]:
@@ -178,8 +199,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             porosity, conductivity = cell_fields(setup, solid)
             flow = None
             if rank == 0:
-                flow = solve_flow(setup, conductivity, state.opened, config.coupling.flow_method)
-                pressure = np.ascontiguousarray(flow.pressure_for_drag)
+                flow, pressure = solve_flow(setup, conductivity, state.opened, config.coupling.flow_method)
+                pressure = np.ascontiguousarray(pressure)
             else:
                 pressure = np.empty(setup.grid.shape)
             if comm is not None:
