@@ -25,6 +25,28 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+def _strata(args: argparse.Namespace) -> int:
+    from mpi4py import MPI
+
+    from coupling.leakage import RunStopped, run_leakage
+    from coupling.run_config import load_run_config
+
+    # Checked before any LAMMPS work starts, on every rank.
+    config = load_run_config(args.config)
+    comm = MPI.COMM_WORLD
+    try:
+        state = run_leakage(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
+                            progress=not args.quiet)
+    except RunStopped as stop:
+        if comm.rank == 0:
+            print(f"cavein strata: stopped: {stop}", file=sys.stderr)
+        return 3
+    if comm.rank == 0:
+        print(f"leakage run: {state.interval} intervals, t = {state.time:.4g} s, inrush "
+              f"{state.inrush_mass:.4g} kg/m ({state.inrush_count} disks); outputs in {args.out}")
+    return 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="cavein",
@@ -45,6 +67,16 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--disks", type=int, default=900, help="number of disks (default 900, >= 50)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
+
+    strata = commands.add_parser(
+        "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")
+    strata.add_argument("config", type=pathlib.Path, help="run config (TOML)")
+    strata.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
+    strata.add_argument("--cache", type=pathlib.Path, default=None,
+                        help="folder of reusable consolidated beds (default OUT/beds)")
+    strata.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
+    strata.add_argument("--quiet", action="store_true", help="no progress bar")
+    strata.set_defaults(func=_strata)
 
     from structural.cli import register as register_ring
 

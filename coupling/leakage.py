@@ -46,6 +46,7 @@ class CouplingState:
     inrush_count: int = 0
     opened: bool = False
     rows: int = 0
+    inrush_before: int = 0
 
 
 @dataclass(frozen=True)
@@ -119,6 +120,7 @@ def leak_variables(config: RunConfig, setup: FlowSetup, out: pathlib.Path) -> di
                 water_table=config.water_table,
                 # A disk counts as inrush once its centre is a smallest radius inside the ring.
                 inrush_r=ring.radius - 0.5 * config.strata.particles.d_min,
+                inrush_every=max(1, steps // 100),
                 dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
                 thermo_every=steps * config.coupling.snapshot_every)
 
@@ -176,13 +178,12 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     outputs = None
     try:
         variables = leak_variables(config, setup, out)
-        variables.update(bed=start_file, bed_format="restart")
-        if resume:
-            # Dumps of a resumed run go on with new file names: the restart's step numbers.
-            variables["dump_file"] = out / "dumps" / "atoms.*.dump"
+        variables.update(bed=start_file, bed_format="restart", fresh="no" if resume else "yes")
         run_deck(lmp, "strata_leak.in", variables)
         if state.opened:
             open_wall(lmp, config)
+        # One set-up step, so that the contact records exist before the first snapshot.
+        lmp.command("run 0 post no")
         fix = DarcyDragFix.attach(lmp, library, "water")
         layers = pick_layers(lmp, config.strata, comm)
         if rank == 0:
@@ -191,6 +192,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)
         first_run = True
+        previous_mass = lmp.extract_compute("soil_mass", 0, 0)
+        state.inrush_before = state.inrush_count
         while state.interval < total:
             if not state.opened and state.time >= config.strata.opening.open_time - 1e-12:
                 open_wall(lmp, config)
@@ -206,18 +209,21 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             if comm is not None:
                 comm.Bcast(pressure, root=0)
             fix.set_pressure(pressure)
+            if state.interval % config.coupling.snapshot_every == 0:
+                # The state at the start of the interval: disks, the porosity measured on
+                # them, and the flow field they will feel during it.
+                _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank)
             lmp.command(f"run {steps} {'pre yes' if first_run else 'pre no'} post no")
             first_run = False
             state.interval += 1
             state.time = state.interval * steps * config.timestep
 
             _check_speed(lmp, config, state)
-            inrush_mass, inrush_count = _inside_tunnel(lmp, config, comm)
-            if inrush_count:
-                # IDs are kept (compress no): the monitoring layers track disks by ID.
-                lmp.command("delete_atoms region tunnel_inside compress no")
-            state.inrush_mass += inrush_mass
-            state.inrush_count += inrush_count
+            # fix evaporate removed the inrush during the interval; the soil lost that mass.
+            soil_mass = lmp.extract_compute("soil_mass", 0, 0)
+            state.inrush_mass += previous_mass - soil_mass
+            previous_mass = soil_mass
+            state.inrush_count = state.inrush_before + int(round(lmp.extract_fix("inrush", 0, 0)))
 
             loads = sector_loads(config.strata.tunnel_geometry, *wall_contacts(lmp))
             settlement = layer_settlement(lmp, layers, comm)
@@ -236,8 +242,6 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                     drag_x_N_per_m=drag[0], drag_y_N_per_m=drag[1], atoms_outside_grid=outside,
                     opened=int(state.opened)))
                 state.rows += 1
-            if state.interval % config.coupling.snapshot_every == 0:
-                _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank)
             if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
                 _checkpoint(lmp, out, state, rank, comm)
             if rank == 0:
@@ -265,20 +269,6 @@ def _check_speed(lmp, config: RunConfig, state: CouplingState) -> None:
             f"a disk moves at {speed:.3g} m/s at t = {state.time:.4g} s (limit coupling.max_speed_m_s = "
             f"{config.coupling.max_speed} m/s): the run is unstable (timestep {config.timestep:.3g} s); "
             "the outputs hold every interval before")
-
-
-def _inside_tunnel(lmp, config: RunConfig, comm) -> tuple[float, int]:
-    """Mass (kg/m) and number of the disks whose centre passed into the tunnel (collective)."""
-    n = lmp.extract_global("nlocal")
-    xy = lmp.numpy.extract_atom("x")[:n, :2]
-    mass = lmp.numpy.extract_atom("rmass")[:n]
-    ring = config.strata.tunnel_geometry
-    # The same radius as the deck's region tunnel_inside, which deletes them.
-    inside = np.hypot(xy[:, 0] - ring.cx, xy[:, 1] - ring.cy) < ring.radius - 0.5 * config.strata.particles.d_min
-    local = np.array([mass[inside].sum(), inside.sum()], dtype=float)
-    if comm is not None and comm.size > 1:
-        local = comm.allreduce(local)
-    return float(local[0]), int(round(local[1]))
 
 
 def _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank) -> None:
