@@ -1,0 +1,269 @@
+"""Calibrate the bonded-disk soil against Mohr-Coulomb c and phi with DEM biaxial tests.
+
+Each test (``lammps_inputs/biaxial.in``) builds a periodic square cell of the config's disks
+at its target porosity (no walls, so no wall friction or boundary layer), compacts it
+isotropically, bonds it at the bonding stress, brings it to the confining stress sigma3 and
+shortens it axially at a constant strain rate while ``fix press/berendsen`` holds the lateral
+stress. The peak of the deviator gives sigma1; three or more tests give the line
+``sigma1 = Kp sigma3 + 2 c sqrt(Kp)`` with ``Kp = tan^2(45 deg + phi/2)``.
+
+Units at the boundary are SI: stresses in Pa, lengths in m, rates in 1/s. Disks are 2D with
+a unit thickness of 1 m, so bond strengths and contact forces are forces per metre of
+thickness (N), and a stress is a force per metre of length divided by that 1 m.
+"""
+from __future__ import annotations
+
+import math
+import pathlib
+import time
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, replace
+from multiprocessing import get_context
+
+import numpy as np
+
+from coupling.strata.config import StrataConfig
+
+DEFAULT_STRESSES = (2e3, 5e3, 10e3)
+"""Confining stresses (Pa): the range at the tunnel of the model test (crown 0.4 m deep,
+vertical stress about 0.4 m x 17 kN/m^3 = 7 kPa, lateral about half of it)."""
+
+
+@dataclass(frozen=True)
+class BiaxialSettings:
+    """How one biaxial test is run (SI units); times in s, stresses in Pa, rates in 1/s.
+
+    Every test compacts the cell to ``seat_stress`` (so all start from one packing), confines
+    it to its sigma3, bonds it there and loads it to ``axial_strain``.
+    """
+
+    cell: float = 0.1
+    rate: float = 0.02
+    axial_strain: float = 0.015
+    modulus: float = 1e7
+    pdamp: float = 1e-3
+    compact_rate: float = 0.5
+    prep_friction: float = 0.0
+    seat_stress: float = 1e3
+    scale: float = 0.43
+    expand_time: float = 0.02
+    relax_time: float = 0.01
+    hold_time: float = 0.02
+    confine_time: float = 0.04
+    sample_every: int = 500
+    smooth: int = 5
+
+    def __post_init__(self) -> None:
+        for name in ("cell", "rate", "axial_strain", "modulus", "pdamp", "compact_rate", "expand_time",
+                     "relax_time", "hold_time", "confine_time"):
+            if not getattr(self, name) > 0:
+                raise ValueError(f"{name} = {getattr(self, name)!r} must be > 0")
+        if not 0 < self.scale < 1:
+            raise ValueError(f"scale = {self.scale!r} must lie in (0, 1)")
+        if not self.seat_stress > 0:
+            raise ValueError(f"seat_stress = {self.seat_stress!r} must be > 0 Pa")
+        if self.sample_every < 1 or self.smooth < 1:
+            raise ValueError("sample_every and smooth must be whole numbers >= 1")
+
+    def inertial_number(self, config: StrataConfig, sigma3: float) -> float:
+        """``I = rate * d_mean * sqrt(rho / sigma3)``: quasi-static while I << 1e-3."""
+        p = config.particles
+        return self.rate * 0.5 * (p.d_min + p.d_max) * math.sqrt(p.density / sigma3)
+
+
+@dataclass(frozen=True)
+class BiaxialResult:
+    """Peak of one test: stresses (Pa) averaged over ``smooth`` samples around the peak."""
+
+    sigma3_target: float
+    sigma3: float
+    sigma1: float
+    peak_deviator: float
+    peak_strain: float
+    porosity: float
+    atoms: int
+    bonds_created: int
+    bonds_at_peak: int
+    inertial_number: float
+    seconds: float
+
+
+@dataclass(frozen=True)
+class MohrCoulombFit:
+    """The line ``sigma1 = kp sigma3 + b`` fitted to the peaks; c in Pa, phi in degrees."""
+
+    cohesion: float
+    friction_angle_deg: float
+    kp: float
+    intercept: float
+    r_squared: float
+    residuals: tuple[float, ...]
+
+
+def _positive_array(name: str, values) -> np.ndarray:
+    array = np.asarray(values, dtype=float)
+    if array.ndim != 1 or array.size < 3:
+        raise ValueError(f"{name} needs at least 3 values (one per test), got {array.size}")
+    if not np.all(np.isfinite(array)) or np.any(array <= 0):
+        raise ValueError(f"{name} must be finite and > 0 Pa, got {array.tolist()}")
+    return array
+
+
+def mohr_coulomb_fit(sigma3, sigma1) -> MohrCoulombFit:
+    """Least-squares Mohr-Coulomb envelope through peak principal stresses (Pa, compression > 0).
+
+    ``sigma1 = Kp sigma3 + 2 c sqrt(Kp)``, ``Kp = tan^2(45 deg + phi / 2)``.
+
+    Examples
+    --------
+    >>> kp = math.tan(math.radians(45 + 35.56 / 2)) ** 2
+    >>> s3 = [2e3, 5e3, 10e3]
+    >>> fit = mohr_coulomb_fit(s3, [kp * s + 2 * 1810 * math.sqrt(kp) for s in s3])
+    >>> round(fit.cohesion, 6), round(fit.friction_angle_deg, 6), round(fit.r_squared, 9)
+    (1810.0, 35.56, 1.0)
+    """
+    s3 = _positive_array("sigma3", sigma3)
+    s1 = _positive_array("sigma1", sigma1)
+    if s1.size != s3.size:
+        raise ValueError(f"sigma1 has {s1.size} values but sigma3 has {s3.size}")
+    if np.ptp(s3) <= 0:
+        raise ValueError("sigma3 must hold at least two different confining stresses")
+    kp, intercept = np.polyfit(s3, s1, 1)
+    if kp <= 0:
+        raise ValueError(f"peak sigma1 falls with sigma3 (slope Kp = {kp:.4g}): no Mohr-Coulomb fit")
+    residuals = s1 - (kp * s3 + intercept)
+    total = float(np.sum((s1 - s1.mean()) ** 2))
+    r_squared = 1.0 - float(np.sum(residuals ** 2)) / total if total > 0 else 1.0
+    phi = 2.0 * math.degrees(math.atan(math.sqrt(kp))) - 90.0
+    return MohrCoulombFit(cohesion=float(intercept / (2.0 * math.sqrt(kp))), friction_angle_deg=phi,
+                          kp=float(kp), intercept=float(intercept), r_squared=r_squared,
+                          residuals=tuple(float(r) for r in residuals))
+
+
+def peak_of_history(history: np.ndarray, smooth: int) -> tuple[int, np.ndarray]:
+    """Index of the peak deviator and the smoothed history (columns as in ``biaxial.in``).
+
+    Stresses of a small cell fluctuate from sample to sample; a centred moving average over
+    ``smooth`` samples keeps single spikes from being taken for the peak.
+
+    Examples
+    --------
+    >>> rows = np.array([[k, 1e-3 * k, 1.0, 1.0 + min(k, 6 - k), 0.2, 10] for k in range(7)], float)
+    >>> index, smoothed = peak_of_history(rows, 1)
+    >>> index, float(smoothed[index, 3] - smoothed[index, 2])
+    (3, 3.0)
+    """
+    if history.ndim != 2 or history.shape[0] < smooth:
+        raise ValueError(f"history holds {history.shape[0]} samples, fewer than smooth = {smooth}")
+    kernel = np.ones(smooth) / smooth
+    smoothed = history.copy()
+    for column in (2, 3):
+        smoothed[:, column] = np.convolve(history[:, column], kernel, mode="same")
+    # The edges of a 'same' convolution are averaged with zeros: never a peak.
+    edge = smooth // 2
+    deviator = smoothed[:, 3] - smoothed[:, 2]
+    deviator[:edge] = -np.inf
+    if edge:
+        deviator[-edge:] = -np.inf
+    return int(np.argmax(deviator)), smoothed
+
+
+def deck_variables(config: StrataConfig, settings: BiaxialSettings, sigma3: float,
+                   history: pathlib.Path) -> dict[str, object]:
+    """The variables of ``biaxial.in`` for one test of ``config`` at ``sigma3`` (Pa)."""
+    from coupling.strata.bed import stable_timestep
+
+    p, c, b = config.particles, config.contacts, config.bonds
+    dt = stable_timestep(config)
+    steps = {name: max(1, int(round(getattr(settings, f"{name}_time") / dt)))
+             for name in ("expand", "relax", "hold", "confine")}
+    # LAMMPS random seeds must be > 0; a config's seed may be 0.
+    return dict(cell=settings.cell, d_min=p.d_min, d_max=p.d_max, density=p.density, porosity=p.target_porosity,
+                seed=p.seed + 1, scale=settings.scale, kn=c.kn, ks=c.ks, friction=c.friction,
+                damping=c.damping, skin=0.3 * p.d_max, dt=dt, bonding="yes" if b.enabled else "no",
+                gap_tolerance=b.gap_tolerance, tensile_strength=b.tensile_strength,
+                shear_strength=b.shear_strength,
+                seat_stress=settings.seat_stress,
+                sigma3=sigma3, modulus=settings.modulus, pdamp=settings.pdamp,
+                compact_rate=settings.compact_rate, prep_friction=settings.prep_friction,
+                **{f"{name}_steps": n for name, n in steps.items()},
+                rate=settings.rate, axial_strain=settings.axial_strain,
+                sample_every=settings.sample_every, history=history)
+
+
+def run_biaxial(config: StrataConfig, settings: BiaxialSettings, sigma3: float,
+                folder: pathlib.Path) -> BiaxialResult:
+    """Run one biaxial test at confining stress ``sigma3`` (Pa); logs go to ``folder``."""
+    import coupling  # noqa: F401  (loads libmpi before lammps)
+    import lammps
+
+    from coupling.decks import run_deck
+    from coupling.plugin import load_plugin
+
+    if not sigma3 > 0:
+        raise ValueError(f"sigma3 = {sigma3!r} must be > 0 Pa")
+    folder = pathlib.Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    tag = f"{sigma3:.0f}Pa"
+    history_path = folder / f"biaxial_{tag}.txt"
+    started = time.perf_counter()
+    lmp = lammps.lammps(cmdargs=["-log", str(folder / f"biaxial_{tag}.log"), "-screen", "none", "-nocite"])
+    try:
+        load_plugin(lmp)
+        run_deck(lmp, "biaxial.in", deck_variables(config, settings, sigma3, history_path))
+        atoms = int(lmp.get_natoms())
+        created = int(round(lmp.extract_fix("cavein_contacts", 0, 1, 0)))
+    finally:
+        lmp.close()
+    history = np.loadtxt(history_path, ndmin=2)
+    index, smoothed = peak_of_history(history, settings.smooth)
+    sigma3_peak, sigma1_peak = float(smoothed[index, 2]), float(smoothed[index, 3])
+    return BiaxialResult(sigma3_target=float(sigma3), sigma3=sigma3_peak, sigma1=sigma1_peak,
+                         peak_deviator=sigma1_peak - sigma3_peak, peak_strain=float(history[index, 1]),
+                         porosity=float(history[0, 4]), atoms=atoms, bonds_created=created,
+                         bonds_at_peak=int(history[index, 5]),
+                         inertial_number=settings.inertial_number(config, sigma3),
+                         seconds=time.perf_counter() - started)
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """The tests of one calibration and their Mohr-Coulomb fit."""
+
+    config: StrataConfig
+    settings: BiaxialSettings
+    tests: tuple[BiaxialResult, ...]
+    fit: MohrCoulombFit
+    seconds: float
+
+    def as_dict(self) -> dict:
+        return {"config": asdict(self.config), "settings": asdict(self.settings),
+                "tests": [asdict(t) for t in self.tests], "fit": asdict(self.fit), "seconds": self.seconds}
+
+
+def _run_one(args) -> BiaxialResult:
+    return run_biaxial(*args)
+
+
+def calibrate(config: StrataConfig, folder: pathlib.Path, stresses=DEFAULT_STRESSES,
+              settings: BiaxialSettings = BiaxialSettings(), workers: int = 1) -> Calibration:
+    """Biaxial tests at every confining stress of ``stresses`` (Pa) and their Mohr-Coulomb fit.
+
+    With ``workers`` > 1 the tests run in that many separate processes (one LAMMPS each).
+    """
+    stresses = tuple(float(s) for s in _positive_array("stresses", stresses))
+    started = time.perf_counter()
+    jobs = [(config, settings, s, pathlib.Path(folder)) for s in stresses]
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
+            tests = tuple(pool.map(_run_one, jobs))
+    else:
+        tests = tuple(_run_one(job) for job in jobs)
+    fit = mohr_coulomb_fit([t.sigma3 for t in tests], [t.sigma1 for t in tests])
+    return Calibration(config=config, settings=settings, tests=tests, fit=fit,
+                       seconds=time.perf_counter() - started)
+
+
+def with_bond_strength(config: StrataConfig, strength: float) -> StrataConfig:
+    """``config`` with equal tensile and shear bond strengths ``strength`` (N per metre)."""
+    return replace(config, bonds=replace(config.bonds, tensile_strength=strength, shear_strength=strength))

@@ -1,0 +1,89 @@
+"""``cavein calibrate CONFIG [--out DIR] [--stresses-kpa ...]``: biaxial tests and their c, phi.
+
+CONFIG is a TOML file whose ``[strata.*]`` tables describe the soil (``examples/strata``);
+the Mohr-Coulomb fit and every test go to ``DIR/calibration.json``.
+
+Examples
+--------
+>>> import argparse
+>>> parser = argparse.ArgumentParser(prog="cavein")
+>>> register(parser.add_subparsers(dest="command"))
+>>> args = parser.parse_args(["calibrate", "soil_B.toml", "--stresses-kpa", "2", "5", "10"])
+>>> args.func.__name__, args.stresses_kpa, str(args.out)
+('run', [2.0, 5.0, 10.0], 'runs/calibration')
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import sys
+import tempfile
+import tomllib
+
+from coupling.strata.calibrate import DEFAULT_STRESSES, Calibration, calibrate
+from coupling.strata.config import strata_from_toml
+
+
+def read_strata(path: pathlib.Path):
+    """The strata config of a TOML file's ``[strata.*]`` tables."""
+    with open(path, "rb") as stream:
+        document = tomllib.load(stream)
+    return strata_from_toml(document.get("strata", {}))
+
+
+def write_json(path: pathlib.Path, payload: dict) -> pathlib.Path:
+    """Write ``payload`` to ``path`` through a temporary file, so readers never see half of it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
+        json.dump(payload, stream, indent=2)
+    os.chmod(stream.name, 0o644)
+    os.replace(stream.name, path)
+    return path
+
+
+def summary(calibration: Calibration) -> str:
+    """Readable lines: one per test, then the fit (kPa, degrees)."""
+    lines = []
+    for t in calibration.tests:
+        lines.append(f"sigma3 {t.sigma3 / 1e3:7.3f} kPa (target {t.sigma3_target / 1e3:g}): peak sigma1 "
+                     f"{t.sigma1 / 1e3:7.3f} kPa, deviator {t.peak_deviator / 1e3:6.3f} kPa at axial strain "
+                     f"{t.peak_strain:.4f}; porosity {t.porosity:.3f}, bonds {t.bonds_created} -> "
+                     f"{t.bonds_at_peak} at peak, I = {t.inertial_number:.1e}, {t.seconds:.0f} s")
+    f = calibration.fit
+    lines.append(f"Mohr-Coulomb: c = {f.cohesion / 1e3:.3f} kPa, phi = {f.friction_angle_deg:.2f} deg, "
+                 f"R^2 = {f.r_squared:.4f}, residuals {', '.join(f'{r / 1e3:+.3f}' for r in f.residuals)} kPa; "
+                 f"{calibration.seconds:.0f} s in all")
+    return "\n".join(lines)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``cavein calibrate``: 0 on success, 2 on bad input."""
+    try:
+        config = read_strata(pathlib.Path(args.config))
+        stresses = [1e3 * s for s in args.stresses_kpa]
+        if len(stresses) < 3 or min(stresses) <= 0:
+            raise ValueError(f"--stresses-kpa needs three or more values > 0, got {args.stresses_kpa}")
+    except (ValueError, OSError, tomllib.TOMLDecodeError) as exc:
+        print(f"cavein calibrate: {exc}", file=sys.stderr)
+        return 2
+    calibration = calibrate(config, pathlib.Path(args.out), stresses, workers=args.workers)
+    path = write_json(pathlib.Path(args.out) / "calibration.json", calibration.as_dict())
+    print(summary(calibration))
+    print(f"wrote {path}")
+    return 0
+
+
+def register(subparsers) -> None:
+    """Add the ``calibrate`` subcommand to an argparse subparsers object."""
+    p = subparsers.add_parser("calibrate", help="DEM biaxial tests of the bonded soil, fitted to Mohr-Coulomb c and phi",
+                              description=__doc__.splitlines()[0])
+    p.add_argument("config", help="TOML with [strata.particles], [strata.contacts], [strata.bonds] tables")
+    p.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/calibration"),
+                   help="output folder for calibration.json and the test logs (default runs/calibration)")
+    p.add_argument("--stresses-kpa", type=float, nargs="+", default=[s / 1e3 for s in DEFAULT_STRESSES],
+                   help="confining stresses in kPa, three or more (default 2 5 10)")
+    p.add_argument("--workers", type=int, default=min(len(DEFAULT_STRESSES), os.cpu_count() or 1),
+                   help="tests run at once, one process each (default: up to the number of cores)")
+    p.set_defaults(func=run)

@@ -1,0 +1,149 @@
+"""Calibration: the Mohr-Coulomb fit, bad input, and short real biaxial tests."""
+from __future__ import annotations
+
+import doctest
+import json
+import math
+import pathlib
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+import coupling.strata.calibrate as calibrate_module
+import coupling.strata.calibrate_cli as calibrate_cli
+from coupling.strata.calibrate import (BiaxialSettings, calibrate, mohr_coulomb_fit, peak_of_history,
+                                       run_biaxial, with_bond_strength)
+from coupling.strata.config import Bonds, Particles, StrataConfig
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples" / "strata"
+
+
+@pytest.mark.parametrize("c, phi", [(1810.0, 35.56), (340.0, 40.17), (0.0, 25.0), (4280.0, 34.16)])
+def test_fit_recovers_cohesion_and_friction_angle(c, phi):
+    kp = math.tan(math.radians(45 + phi / 2)) ** 2
+    sigma3 = np.array([2e3, 5e3, 10e3, 20e3])
+    fit = mohr_coulomb_fit(sigma3, kp * sigma3 + 2 * c * math.sqrt(kp))
+    assert fit.cohesion == pytest.approx(c, abs=1e-6)
+    assert fit.friction_angle_deg == pytest.approx(phi, abs=1e-9)
+    assert fit.kp == pytest.approx(kp, rel=1e-12)
+    assert fit.r_squared == pytest.approx(1.0, abs=1e-12)
+    assert np.allclose(fit.residuals, 0.0, atol=1e-6)
+
+
+def test_fit_reports_scatter():
+    fit = mohr_coulomb_fit([2e3, 5e3, 10e3], [8e3, 15e3, 30e3])
+    assert 0.9 < fit.r_squared < 1.0
+    assert sum(fit.residuals) == pytest.approx(0.0, abs=1e-6)
+
+
+@pytest.mark.parametrize("sigma3, sigma1, name", [
+    ([2e3, 5e3], [8e3, 15e3], "sigma3"),
+    ([2e3, 5e3, 10e3], [8e3, 15e3], "sigma1"),
+    ([0.0, 5e3, 10e3], [8e3, 15e3, 30e3], "sigma3"),
+    ([-2e3, 5e3, 10e3], [8e3, 15e3, 30e3], "sigma3"),
+    ([2e3, 5e3, 10e3], [8e3, -15e3, 30e3], "sigma1"),
+    ([5e3, 5e3, 5e3], [8e3, 15e3, 30e3], "sigma3"),
+    ([2e3, 5e3, 10e3], [30e3, 15e3, 8e3], "sigma1"),
+])
+def test_fit_refuses_bad_input_naming_it(sigma3, sigma1, name):
+    with pytest.raises(ValueError, match=name):
+        mohr_coulomb_fit(sigma3, sigma1)
+
+
+@pytest.mark.parametrize("stresses", [(2e3, 5e3), (0.0, 5e3, 10e3), (2e3, -5e3, 10e3)])
+def test_calibrate_refuses_bad_stresses_before_lammps(stresses, tmp_path):
+    with pytest.raises(ValueError, match="stresses"):
+        calibrate(StrataConfig(), tmp_path, stresses)
+
+
+@pytest.mark.parametrize("values, name", [(dict(rate=0.0), "rate"), (dict(scale=1.2), "scale"),
+                                          (dict(seat_stress=-1.0), "seat_stress")])
+def test_bad_settings_are_refused(values, name):
+    with pytest.raises(ValueError, match=name):
+        BiaxialSettings(**values)
+
+
+def test_cli_refuses_too_few_stresses(tmp_path, capsys):
+    code = calibrate_cli.run(calibrate_cli.argparse.Namespace(
+        config=EXAMPLES / "soil_B.toml", out=tmp_path, stresses_kpa=[2.0, 5.0], workers=1))
+    assert code == 2 and "stresses-kpa" in capsys.readouterr().err
+
+
+def test_peak_ignores_a_single_spike():
+    strain = np.linspace(0, 0.01, 41)
+    deviator = 1e3 * np.minimum(strain / 0.004, 1.0)
+    deviator[8] = 5e3  # one noisy sample at small strain
+    rows = np.column_stack([np.arange(41), strain, np.full(41, 2e3), 2e3 + deviator,
+                            np.full(41, 0.2), np.full(41, 100)])
+    index, _ = peak_of_history(rows, 5)
+    assert strain[index] >= 0.004
+
+
+@pytest.mark.parametrize("name", ["soil_A", "soil_B", "soil_C", "soil_D"])
+def test_presets_read(name):
+    config = calibrate_cli.read_strata(EXAMPLES / f"{name}.toml")
+    assert config.bonds.enabled and config.bonds.tensile_strength > 0
+    assert config.res >= 10
+
+
+def test_docstring_examples():
+    for module in (calibrate_module, calibrate_cli):
+        result = doctest.testmod(module)
+        assert result.attempted > 0 and result.failed == 0
+
+
+# A small, coarse, fast cell: physics checks, not a calibration.
+SMALL = StrataConfig(particles=Particles(d_min=0.004, d_max=0.007, allow_small_res=True))
+FAST = BiaxialSettings(cell=0.06, rate=0.05, axial_strain=0.006, expand_time=0.01, relax_time=0.005,
+                       hold_time=0.01, confine_time=0.02, sample_every=250, smooth=3)
+STRESSES = (2e3, 6e3, 18e3)
+
+
+@pytest.fixture(scope="module")
+def unbonded(tmp_path_factory):
+    config = replace(SMALL, bonds=Bonds(enabled=False))
+    return calibrate(config, tmp_path_factory.mktemp("unbonded"), STRESSES, FAST)
+
+
+@pytest.fixture(scope="module")
+def strong(tmp_path_factory):
+    return calibrate(with_bond_strength(SMALL, 200.0), tmp_path_factory.mktemp("strong"), STRESSES, FAST)
+
+
+def test_biaxial_peak_grows_with_confinement(unbonded):
+    peaks = [t.peak_deviator for t in unbonded.tests]
+    assert all(q > 0 for q in peaks)
+    assert peaks[0] < peaks[1] < peaks[2]
+    for t in unbonded.tests:
+        # The lateral stress is held near its target, and the test was quasi-static.
+        assert t.sigma3 == pytest.approx(t.sigma3_target, rel=0.3)
+        assert t.inertial_number < 1e-3
+        assert t.bonds_created == 0
+
+
+def test_bonds_give_cohesion(unbonded, strong):
+    assert all(t.bonds_created > t.atoms for t in strong.tests)
+    assert strong.fit.cohesion > unbonded.fit.cohesion + 1e3
+    assert all(s.peak_deviator > u.peak_deviator for s, u in zip(strong.tests, unbonded.tests))
+
+
+def test_single_test_writes_history(tmp_path):
+    result = run_biaxial(with_bond_strength(SMALL, 5.0), FAST, 4e3, tmp_path)
+    rows = np.loadtxt(tmp_path / "biaxial_4000Pa.txt", ndmin=2)
+    assert rows.shape[1] == 6 and rows[-1, 1] == pytest.approx(FAST.axial_strain, rel=0.05)
+    assert 0 < result.peak_strain <= rows[-1, 1]
+    assert result.bonds_at_peak <= result.bonds_created
+    assert 0.1 < result.porosity < 0.3
+
+
+@pytest.mark.long
+def test_cli_calibrates_soil_b(tmp_path, capsys):
+    parser = calibrate_cli.argparse.ArgumentParser(prog="cavein")
+    calibrate_cli.register(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["calibrate", str(EXAMPLES / "soil_B.toml"), "--out", str(tmp_path)])
+    assert args.func(args) == 0
+    record = json.loads((tmp_path / "calibration.json").read_text())
+    assert len(record["tests"]) == 3
+    assert record["fit"]["cohesion"] == pytest.approx(1810.0, rel=0.15)
+    assert "Mohr-Coulomb" in capsys.readouterr().out
