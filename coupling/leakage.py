@@ -220,10 +220,14 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
 
             _check_speed(lmp, config, state)
             # fix evaporate removed the inrush during the interval; the soil lost that mass.
+            # (Only when disks went: otherwise the difference is the rounding of a sum taken
+            # in another atom order.)
             soil_mass = lmp.extract_compute("soil_mass", 0, 0)
-            state.inrush_mass += previous_mass - soil_mass
+            count = state.inrush_before + int(round(lmp.extract_fix("inrush", 0, 0)))
+            if count > state.inrush_count:
+                state.inrush_mass += previous_mass - soil_mass
             previous_mass = soil_mass
-            state.inrush_count = state.inrush_before + int(round(lmp.extract_fix("inrush", 0, 0)))
+            state.inrush_count = count
 
             loads = sector_loads(config.strata.tunnel_geometry, *wall_contacts(lmp))
             settlement = layer_settlement(lmp, layers, comm)

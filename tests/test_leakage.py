@@ -1,0 +1,160 @@
+"""The coupled leakage run on the tiny example: physics checks, resume, ranks, bad config.
+
+Every test shares one consolidated bed (built once per session, about 15 s).
+"""
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from coupling.leakage import run_leakage
+from coupling.output import list_snapshots, read_snapshot, read_time_series
+from coupling.run_config import CouplingSettings, load_run_config
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.fixture(scope="session")
+def tiny():
+    return load_run_config(EXAMPLES / "tiny.toml")
+
+
+@pytest.fixture(scope="session")
+def bed_cache(tmp_path_factory):
+    return tmp_path_factory.mktemp("beds")
+
+
+def with_coupling(config, **changes):
+    return dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, **changes))
+
+
+def with_opening_time(config, time):
+    opening = dataclasses.replace(config.strata.opening, open_time=time)
+    return dataclasses.replace(config, strata=dataclasses.replace(config.strata, opening=opening))
+
+
+@pytest.fixture(scope="session")
+def open_run(tiny, bed_cache, tmp_path_factory):
+    out = tmp_path_factory.mktemp("open")
+    state = run_leakage(with_coupling(tiny, duration=0.1), out, cache=bed_cache, progress=False)
+    return state, out
+
+
+def test_closed_opening_no_flow_no_inrush_steady_loads(tiny, bed_cache, tmp_path):
+    closed = with_coupling(with_opening_time(tiny, 10.0), duration=0.05)
+    state = run_leakage(closed, tmp_path, cache=bed_cache, progress=False)
+    series = read_time_series(tmp_path / "series.h5")
+    assert not state.opened and state.inrush_count == 0
+    np.testing.assert_array_equal(series["flow_rate_m3_s_per_m"], 0.0)
+    np.testing.assert_array_equal(series["inrush_mass_kg_per_m"], 0.0)
+    total = series["sector_pressure_kpa"].sum(axis=1)
+    # The bed is at rest: the summed earth pressure on the ring stays within 5 % of its mean.
+    assert np.all(np.abs(total - total.mean()) < 0.05 * total.mean())
+
+
+def test_open_leak_flows_erodes_and_draws_soil_in(open_run, tiny):
+    state, out = open_run
+    series = read_time_series(out / "series.h5")
+    assert series.rows == 10
+    assert np.all(series["flow_rate_m3_s_per_m"] > 0)
+    inrush = series["inrush_mass_kg_per_m"]
+    assert np.all(np.diff(inrush) >= 0) and inrush[-1] > 0
+    assert state.inrush_count == series["inrush_count"][-1] > 0
+    # Porosity and conductivity rise in the soil cells next to the opening.
+    snapshots = list_snapshots(out / "snapshots")
+    first, last = read_snapshot(snapshots[0][1]), read_snapshot(snapshots[-1][1])
+    from coupling.leakage import flow_setup
+
+    model = flow_setup(tiny, 0.2).model
+    near = model.opening
+    assert np.nanmean(last.fields["porosity"][near]) > np.nanmean(first.fields["porosity"][near])
+    assert np.nanmean(last.fields["conductivity_m_s"][near]) > np.nanmean(first.fields["conductivity_m_s"][near])
+
+
+def test_disks_near_the_opening_move_towards_it(open_run, tiny):
+    import MDAnalysis as mda
+
+    _, out = open_run
+    dumps = sorted((out / "dumps").glob("atoms.*.dump"), key=lambda p: int(p.name.split(".")[1]))
+    start, end = (mda.Universe(str(p), topology_format="LAMMPSDUMP", format="LAMMPSDUMP") for p in (dumps[0], dumps[-1]))
+    ring = tiny.strata.tunnel_geometry
+    px, py = ring.point(tiny.strata.opening.centre_deg)
+    xy0 = {i: p[:2] for i, p in zip(start.atoms.ids, start.atoms.positions)}
+    xy1 = {i: p[:2] for i, p in zip(end.atoms.ids, end.atoms.positions)}
+    near = [i for i, p in xy0.items() if np.hypot(p[0] - px, p[1] - py) < 4 * tiny.strata.particles.d_max]
+    assert len(near) > 5
+    towards = []
+    for i in near:
+        start_gap = np.hypot(*(xy0[i] - (px, py)))
+        end_gap = np.hypot(*(xy1[i] - (px, py))) if i in xy1 else 0.0  # gone: passed the opening
+        towards.append(start_gap - end_gap)
+    assert np.mean(towards) > 0
+
+
+def test_resume_matches_the_uninterrupted_run(open_run, tiny, bed_cache, tmp_path):
+    _, full = open_run
+    run_leakage(with_coupling(tiny, duration=0.1), tmp_path, cache=bed_cache, progress=False, stop_after=5)
+    assert json.loads((tmp_path / "checkpoint.json").read_text())["interval"] == 5
+    state = run_leakage(with_coupling(tiny, duration=0.1), tmp_path, cache=bed_cache, progress=False, resume=True)
+    assert state.interval == 10
+    a, b = read_time_series(full / "series.h5"), read_time_series(tmp_path / "series.h5")
+    assert a.rows == b.rows == 10
+    # Before the checkpoint the runs are the same computation.
+    np.testing.assert_array_equal(a["sector_pressure_kpa"][:5], b["sector_pressure_kpa"][:5])
+    # After it, the restart rebuilds neighbour lists in another order, so sums round
+    # differently; the first interval after it agrees to 1e-6 (relative, inrush mass).
+    np.testing.assert_allclose(b["inrush_mass_kg_per_m"][5], a["inrush_mass_kg_per_m"][5], rtol=1e-6, atol=1e-9)
+
+
+@pytest.mark.mpi
+def test_two_ranks_give_the_same_inrush_and_loads(tiny, bed_cache, tmp_path):
+    config = tmp_path / "tiny4.toml"
+    config.write_text((EXAMPLES / "tiny.toml").read_text().replace("duration_s = 0.1", "duration_s = 0.04"))
+    mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
+    results = {}
+    for ranks in (1, 2):
+        out = tmp_path / f"ranks{ranks}"
+        run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, "-m", "coupling.cli", "strata",
+                              str(config), "--out", str(out), "--cache", str(bed_cache), "--quiet"],
+                             capture_output=True, text=True, timeout=600)
+        assert run.returncode == 0, run.stdout + run.stderr
+        results[ranks] = read_time_series(out / "series.h5")
+    one, two = results[1], results[2]
+    # Parallel sums round differently, and a granular flow through an opening amplifies
+    # that within a few intervals: single contacts come and go. So the comparison is on
+    # what does not hinge on one contact: the flow into the opening over the first two
+    # intervals (1 %), the ring's total load in the first interval and averaged over the
+    # run (10 %), and the inrush count (within 5 disks).
+    np.testing.assert_allclose(two["flow_rate_m3_s_per_m"][:2], one["flow_rate_m3_s_per_m"][:2], rtol=0.01)
+    load1, load2 = one["sector_pressure_kpa"].sum(axis=1), two["sector_pressure_kpa"].sum(axis=1)
+    assert load2[0] == pytest.approx(load1[0], rel=0.1)
+    assert load2.mean() == pytest.approx(load1.mean(), rel=0.1)
+    assert abs(int(two["inrush_count"][-1]) - int(one["inrush_count"][-1])) <= 5
+    assert one["inrush_count"][-1] > 0
+
+
+@pytest.mark.parametrize("text, key", [
+    ("[coupling]\nbogus = 1\n", "coupling.bogus"),
+    ("[coupling]\ninterval_s = -1\n", "coupling.interval_s"),
+    ("[coupling]\ntimestep_s = 0.1\n", "coupling.timestep_s"),
+    ("[strata.particles]\nd_min_mm = 5\nd_max_mm = 3\n", "particles.d_max"),
+    ("[strata.domain]\nwidth_mm = 'wide'\n", "strata.domain.width_mm"),
+    ("[nonsense]\n", "nonsense"),
+])
+def test_bad_run_config_names_the_key(tmp_path, text, key):
+    path = tmp_path / "bad.toml"
+    path.write_text(text)
+    with pytest.raises(ValueError, match=key.replace(".", r"\.")):
+        load_run_config(path)
+
+
+def test_missing_config_file_is_named(tmp_path):
+    with pytest.raises(FileNotFoundError, match="nothere.toml"):
+        load_run_config(tmp_path / "nothere.toml")
