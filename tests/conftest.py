@@ -16,3 +16,9 @@ def lmp_with_plugin():
     library = load_plugin(lmp)
     yield lmp, library
     lmp.close()
+
+
+@pytest.fixture(scope="session")
+def bed_cache(tmp_path_factory):
+    """One folder of consolidated beds for the whole session: a bed is built once per key."""
+    return tmp_path_factory.mktemp("beds")

@@ -5,7 +5,9 @@ import importlib
 import pytest
 
 MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin", "coupling.disks", "coupling.flow",
-           "coupling.permeability"]
+           "coupling.permeability", "coupling.cells", "coupling.tomlio", "coupling.strata.config",
+           "coupling.strata.packing", "coupling.strata.sectors", "coupling.output_series",
+           "coupling.output_snapshots", "coupling.output_vtk"]
 
 
 @pytest.mark.parametrize("name", MODULES)

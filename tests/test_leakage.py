@@ -26,11 +26,6 @@ def tiny():
     return load_run_config(EXAMPLES / "tiny.toml")
 
 
-@pytest.fixture(scope="session")
-def bed_cache(tmp_path_factory):
-    return tmp_path_factory.mktemp("beds")
-
-
 def with_coupling(config, **changes):
     return dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, **changes))
 
