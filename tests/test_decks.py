@@ -1,0 +1,45 @@
+"""The strata decks run as plain LAMMPS input, with `lmp -in ... -var ...` and no driver."""
+from __future__ import annotations
+
+import pathlib
+import subprocess
+import sys
+
+from coupling.decks import deck_folder
+from coupling.disks import write_disk_data
+from coupling.plugin import plugin_path
+from coupling.run_config import load_run_config
+from coupling.strata.bed import model_variables
+from coupling.strata.packing import loose_cloud
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+def lmp(deck: str, variables: dict, cwd: pathlib.Path) -> subprocess.CompletedProcess:
+    command = [str(pathlib.Path(sys.executable).parent / "lmp"), "-log", str(cwd / f"{deck}.log"),
+               "-in", str(deck_folder() / deck), "-var", "cavein_plugin", str(plugin_path()),
+               "-var", "cavein_inputs", str(deck_folder())]
+    for key, value in variables.items():
+        command += ["-var", key, str(value)]
+    return subprocess.run(command, cwd=cwd, capture_output=True, text=True, timeout=300)
+
+
+def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
+    strata = load_run_config(EXAMPLES / "tiny.toml").strata
+    cloud = loose_cloud(strata)
+    write_disk_data(tmp_path / "loose.data", cloud.x, cloud.y, cloud.diameter * cloud.scale,
+                    (0.0, strata.domain.width, 0.0, strata.domain.height))
+    shared = {k: v for k, v in model_variables(strata).items()}
+    pack = lmp("strata_pack.in", dict(shared, data=tmp_path / "loose.data", scale=cloud.scale,
+                                      expand_steps=300, relax_steps=100, settle_steps=200, settle_speed=1e-3,
+                                      out_restart=tmp_path / "bed.restart", out_data=tmp_path / "bed.data"),
+               tmp_path)
+    assert pack.returncode == 0, pack.stdout[-2000:] + pack.stderr
+    assert (tmp_path / "bed.data").is_file() and (tmp_path / "bed.restart").is_file()
+    bond = lmp("strata_bond.in", dict(shared, bed=tmp_path / "bed.data", bed_format="data", bonding="yes",
+                                      gap_tolerance=0.1, tensile_strength=36, shear_strength=36,
+                                      static_gamma=100, static_steps=200, settle_speed=1e-4,
+                                      out_restart=tmp_path / "at_rest.restart"), tmp_path)
+    assert bond.returncode == 0, bond.stdout[-2000:] + bond.stderr
+    assert (tmp_path / "at_rest.restart").is_file()
+    assert "bond/contacts" in (tmp_path / "strata_bond.in.log").read_text()
