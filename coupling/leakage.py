@@ -250,8 +250,9 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                 _checkpoint(lmp, out, state, rank, comm)
             if rank == 0:
                 bar.update()
-                bar.set_postfix(t=f"{state.time:.2f}s", inrush=f"{state.inrush_mass:.3g}kg/m",
-                                bonds_broken=counts["broken"])
+                rate = bar.format_dict.get("rate") or 0.0
+                bar.set_postfix(t=f"{state.time:.3f}s", steps_s=f"{rate * steps:.3g}",
+                                inrush=f"{state.inrush_mass:.3g}kg/m", bonds_broken=counts["broken"])
         if rank == 0:
             bar.close()
         return state
