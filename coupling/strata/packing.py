@@ -55,7 +55,7 @@ def loose_cloud(config: StrataConfig, max_tries: int = 200) -> LooseCloud:
     --------
     >>> from coupling.strata.config import Domain, Particles, StrataConfig, Tunnel
     >>> config = StrataConfig(domain=Domain(0.2, 0.15), tunnel=Tunnel(0.04, 0.06),
-    ...                       particles=Particles(d_min=0.002, d_max=0.004))
+    ...                       particles=Particles(d_min=0.002, d_max=0.004, allow_small_res=True))
     >>> cloud = loose_cloud(config)
     >>> cloud.count > 1000, 0.5 < cloud.scale < 1
     (True, True)
