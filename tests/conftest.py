@@ -22,3 +22,4 @@ def lmp_with_plugin():
 def bed_cache(tmp_path_factory):
     """One folder of consolidated beds for the whole session: a bed is built once per key."""
     return tmp_path_factory.mktemp("beds")
+

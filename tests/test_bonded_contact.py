@@ -12,6 +12,7 @@ import pytest
 
 from coupling.bonds import bond_counts, contact_records, force_chains
 from coupling.plugin import plugin_path
+from ranks import results_on_1_and_2_ranks
 from disk_beds import DECK_HEAD, write_disk_data
 
 HERE = pathlib.Path(__file__).parent
@@ -405,15 +406,7 @@ def test_too_many_partners_is_an_error_naming_maxpartners(lmp_with_plugin):
 
 @pytest.mark.mpi
 def test_two_ranks_break_the_same_bonds_as_one(tmp_path):
-    mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
-    assert mpiexec, "mpiexec from the mpich wheel is missing"
-    results = {}
-    for ranks in (1, 2):
-        out = tmp_path / f"ranks{ranks}.json"
-        run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, str(HERE / "mpi_bond_check.py"),
-                              str(tmp_path), str(out)], capture_output=True, text=True, timeout=600)
-        assert run.returncode == 0, run.stdout + run.stderr
-        results[ranks] = json.loads(out.read_text())
+    results = results_on_1_and_2_ranks(HERE / "mpi_bond_check.py", tmp_path)
     one, two = results[1], results[2]
     assert two["ranks"] == 2 and two["atoms_per_rank_min"] > 0
     assert two["bonds_across_ranks"] > 20, "no bond crossed the rank boundary: not a parallel test"

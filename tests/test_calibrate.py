@@ -95,7 +95,7 @@ def test_docstring_examples():
 
 # A small, coarse, fast cell: physics checks, not a calibration.
 SMALL = StrataConfig(particles=Particles(d_min=0.004, d_max=0.007, allow_small_res=True))
-FAST = BiaxialSettings(cell=0.06, rate=0.05, axial_strain=0.006, expand_time=0.01, relax_time=0.005,
+FAST = BiaxialSettings(cell=0.06, rate=0.02, axial_strain=0.005, modulus=5e6, expand_time=0.01, relax_time=0.005,
                        hold_time=0.01, confine_time=0.02, sample_every=250, smooth=3)
 STRESSES = (2e3, 6e3, 18e3)
 

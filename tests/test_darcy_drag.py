@@ -1,9 +1,7 @@
 """fix darcy/drag through real LAMMPS runs, against closed-form results."""
 from __future__ import annotations
 
-import json
 import pathlib
-import shutil
 import subprocess
 import sys
 
@@ -11,6 +9,7 @@ import numpy as np
 import pytest
 
 from coupling.plugin import DarcyDragFix, plugin_path
+from ranks import results_on_1_and_2_ranks
 from disk_beds import DECK_HEAD, random_bed, write_disk_data
 
 GAMMA_W = 9810.0  # N/m^3
@@ -201,15 +200,7 @@ run 0
 
 @pytest.mark.mpi
 def test_two_ranks_give_the_same_drag_and_solid_fraction_as_one(tmp_path):
-    mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
-    assert mpiexec, "mpiexec from the mpich wheel is missing"
-    results = {}
-    for ranks in (1, 2):
-        out = tmp_path / f"ranks{ranks}.json"
-        run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, str(HERE / "mpi_drag_check.py"),
-                              str(tmp_path), str(out)], capture_output=True, text=True, timeout=300)
-        assert run.returncode == 0, run.stdout + run.stderr
-        results[ranks] = json.loads(out.read_text())
+    results = results_on_1_and_2_ranks(HERE / "mpi_drag_check.py", tmp_path)
     assert results[2]["ranks"] == 2
     assert results[2]["atoms_per_rank_min"] > 0, "the second rank owned no atoms: not a parallel test"
     np.testing.assert_allclose(results[2]["drag"], results[1]["drag"], rtol=1e-10)

@@ -8,6 +8,9 @@ MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin", "coupling.disk
            "coupling.permeability", "coupling.cells", "coupling.tomlio", "coupling.strata.config",
            "coupling.strata.packing", "coupling.strata.sectors", "coupling.output_series",
            "coupling.output_snapshots", "coupling.output_vtk"]
+MODULES += ["structural"] + ["structural." + m for m in (
+    "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
+    "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli")]
 
 
 @pytest.mark.parametrize("name", MODULES)
