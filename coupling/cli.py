@@ -78,7 +78,10 @@ def build_parser() -> argparse.ArgumentParser:
     strata.add_argument("--quiet", action="store_true", help="no progress bar")
     strata.set_defaults(func=_strata)
 
+    from coupling.strata.calibrate_cli import register as register_calibrate
     from structural.cli import register as register_ring
+
+    register_calibrate(commands)
 
     register_ring(commands)
     return parser
