@@ -47,6 +47,7 @@ class Bed:
     wall_reaction: tuple[float, float]
     sector_pressure_kpa: tuple[float, ...]
     bonds: int = 0
+    res: float = 0.0
 
     @property
     def restart(self) -> pathlib.Path:
@@ -171,7 +172,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
         lmp.close()
     bed = Bed(folder=folder, key=config.bed_key(), atoms=atoms, porosity=porosity, surface=surface,
               timestep=stable_timestep(config), settle_time=settle_time, weight=0.0,
-              wall_reaction=(0.0, 0.0), sector_pressure_kpa=())
+              wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
     bed = bring_to_rest(config, bed, comm)
     if rank == 0:
         _write_json(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
