@@ -39,7 +39,7 @@ class BiaxialSettings:
 
     cell: float = 0.1
     rate: float = 0.02
-    axial_strain: float = 0.015
+    axial_strain: float = 0.01
     modulus: float = 1e7
     pdamp: float = 1e-3
     compact_rate: float = 0.5
@@ -73,7 +73,11 @@ class BiaxialSettings:
 
 @dataclass(frozen=True)
 class BiaxialResult:
-    """Peak of one test: stresses (Pa) averaged over ``smooth`` samples around the peak."""
+    """Peak of one test: stresses (Pa) as running medians over ``smooth`` samples at the peak.
+
+    ``residual_*`` are the mean stresses of the last quarter of the loading, after the peak:
+    what is left once most bonds have broken.
+    """
 
     sigma3_target: float
     sigma3: float
@@ -84,6 +88,8 @@ class BiaxialResult:
     atoms: int
     bonds_created: int
     bonds_at_peak: int
+    residual_sigma3: float
+    residual_sigma1: float
     inertial_number: float
     seconds: float
 
@@ -143,8 +149,9 @@ def mohr_coulomb_fit(sigma3, sigma1) -> MohrCoulombFit:
 def peak_of_history(history: np.ndarray, smooth: int) -> tuple[int, np.ndarray]:
     """Index of the peak deviator and the smoothed history (columns as in ``biaxial.in``).
 
-    Stresses of a small cell fluctuate from sample to sample; a centred moving average over
-    ``smooth`` samples keeps single spikes from being taken for the peak.
+    Stresses of a small cell fluctuate from sample to sample; a centred running median over
+    ``smooth`` samples keeps single spikes from being taken for the peak. The first and last
+    ``smooth // 2`` samples, whose window is incomplete, are never the peak.
 
     Examples
     --------
@@ -155,16 +162,14 @@ def peak_of_history(history: np.ndarray, smooth: int) -> tuple[int, np.ndarray]:
     """
     if history.ndim != 2 or history.shape[0] < smooth:
         raise ValueError(f"history holds {history.shape[0]} samples, fewer than smooth = {smooth}")
-    kernel = np.ones(smooth) / smooth
+    edge = smooth // 2
     smoothed = history.copy()
     for column in (2, 3):
-        smoothed[:, column] = np.convolve(history[:, column], kernel, mode="same")
-    # The edges of a 'same' convolution are averaged with zeros: never a peak.
-    edge = smooth // 2
+        windows = np.lib.stride_tricks.sliding_window_view(history[:, column], smooth)
+        smoothed[edge:edge + windows.shape[0], column] = np.median(windows, axis=1)
     deviator = smoothed[:, 3] - smoothed[:, 2]
     deviator[:edge] = -np.inf
-    if edge:
-        deviator[-edge:] = -np.inf
+    deviator[edge + history.shape[0] - smooth + 1:] = -np.inf
     return int(np.argmax(deviator)), smoothed
 
 
@@ -222,6 +227,8 @@ def run_biaxial(config: StrataConfig, settings: BiaxialSettings, sigma3: float,
                          peak_deviator=sigma1_peak - sigma3_peak, peak_strain=float(history[index, 1]),
                          porosity=float(history[0, 4]), atoms=atoms, bonds_created=created,
                          bonds_at_peak=int(history[index, 5]),
+                         residual_sigma3=float(history[-len(history) // 4:, 2].mean()),
+                         residual_sigma1=float(history[-len(history) // 4:, 3].mean()),
                          inertial_number=settings.inertial_number(config, sigma3),
                          seconds=time.perf_counter() - started)
 
@@ -234,11 +241,13 @@ class Calibration:
     settings: BiaxialSettings
     tests: tuple[BiaxialResult, ...]
     fit: MohrCoulombFit
+    residual_fit: MohrCoulombFit
     seconds: float
 
     def as_dict(self) -> dict:
         return {"config": asdict(self.config), "settings": asdict(self.settings),
-                "tests": [asdict(t) for t in self.tests], "fit": asdict(self.fit), "seconds": self.seconds}
+                "tests": [asdict(t) for t in self.tests], "fit": asdict(self.fit),
+                "residual_fit": asdict(self.residual_fit), "seconds": self.seconds}
 
 
 def _run_one(args) -> BiaxialResult:
@@ -260,7 +269,8 @@ def calibrate(config: StrataConfig, folder: pathlib.Path, stresses=DEFAULT_STRES
     else:
         tests = tuple(_run_one(job) for job in jobs)
     fit = mohr_coulomb_fit([t.sigma3 for t in tests], [t.sigma1 for t in tests])
-    return Calibration(config=config, settings=settings, tests=tests, fit=fit,
+    residual = mohr_coulomb_fit([t.residual_sigma3 for t in tests], [t.residual_sigma1 for t in tests])
+    return Calibration(config=config, settings=settings, tests=tests, fit=fit, residual_fit=residual,
                        seconds=time.perf_counter() - started)
 
 

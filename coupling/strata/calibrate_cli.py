@@ -55,6 +55,9 @@ def summary(calibration: Calibration) -> str:
     lines.append(f"Mohr-Coulomb: c = {f.cohesion / 1e3:.3f} kPa, phi = {f.friction_angle_deg:.2f} deg, "
                  f"R^2 = {f.r_squared:.4f}, residuals {', '.join(f'{r / 1e3:+.3f}' for r in f.residuals)} kPa; "
                  f"{calibration.seconds:.0f} s in all")
+    r = calibration.residual_fit
+    lines.append(f"residual (last quarter of loading): c = {r.cohesion / 1e3:.3f} kPa, "
+                 f"phi = {r.friction_angle_deg:.2f} deg, R^2 = {r.r_squared:.4f}")
     return "\n".join(lines)
 
 
