@@ -113,12 +113,14 @@ def test_two_ranks_give_the_same_inrush_and_loads(tiny, bed_cache, tmp_path):
     config = tmp_path / "tiny4.toml"
     config.write_text((EXAMPLES / "tiny.toml").read_text().replace("duration_s = 0.1", "duration_s = 0.04"))
     mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
+    # Run from tmp_path: from the source tree, `-m coupling.cli` would import the sources
+    # rather than the installed package with its compiled plugin.
     results = {}
     for ranks in (1, 2):
         out = tmp_path / f"ranks{ranks}"
         run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, "-m", "coupling.cli", "strata",
                               str(config), "--out", str(out), "--cache", str(bed_cache), "--quiet"],
-                             capture_output=True, text=True, timeout=600)
+                             capture_output=True, text=True, timeout=600, cwd=tmp_path)
         assert run.returncode == 0, run.stdout + run.stderr
         results[ranks] = read_time_series(out / "series.h5")
     one, two = results[1], results[2]

@@ -175,6 +175,15 @@ class StrataConfig:
         half = math.degrees(self.opening.arc_length / self.tunnel_geometry.radius) / 2
         return ((self.opening.centre_deg - half) % 360.0, (self.opening.centre_deg + half) % 360.0)
 
+    @property
+    def pocket(self) -> tuple[float, float, float]:
+        """Centre (m) and radius (m) of the circle that opens the wall: centred on the ring at
+        the opening's middle, it cuts the ring exactly at the opening's two ends."""
+        ring = self.tunnel_geometry
+        span = self.opening.arc_length / ring.radius
+        x, y = ring.point(self.opening.centre_deg)
+        return float(x), float(y), 2.0 * ring.radius * math.sin(span / 4.0)
+
     def bed_key(self) -> str:
         """A short hash of everything that shapes the consolidated, bonded bed (not the opening)."""
         payload = {name: asdict(getattr(self, name))
