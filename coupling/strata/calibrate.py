@@ -2,10 +2,12 @@
 
 Each test (``lammps_inputs/biaxial.in``) builds a periodic square cell of the config's disks
 at its target porosity (no walls, so no wall friction or boundary layer), compacts it
-isotropically, bonds it at the bonding stress, brings it to the confining stress sigma3 and
-shortens it axially at a constant strain rate while ``fix press/berendsen`` holds the lateral
+isotropically to a seating stress common to all tests, brings it to the confining stress
+sigma3, bonds it there and shortens it axially at a constant strain rate while ``fix press/berendsen`` holds the lateral
 stress. The peak of the deviator gives sigma1; three or more tests give the line
-``sigma1 = Kp sigma3 + 2 c sqrt(Kp)`` with ``Kp = tan^2(45 deg + phi/2)``.
+``sigma1 = Kp sigma3 + 2 c sqrt(Kp)`` with ``Kp = tan^2(45 deg + phi/2)``. The fit uses the
+lateral stress measured at the peak, not the target: the Berendsen servo lags behind a
+dilating sample by ``3 B tau`` times its lateral strain rate (a few hundred Pa here).
 
 Units at the boundary are SI: stresses in Pa, lengths in m, rates in 1/s. Disks are 2D with
 a unit thickness of 1 m, so bond strengths and contact forces are forces per metre of
