@@ -209,7 +209,9 @@ def launch(ranks: int, args, mode: str) -> dict:
     command = [sys.executable, __file__, mode, "--cache", str(args.cache), "--repeats", str(args.repeats)]
     if ranks > 1:
         command = [str(MPIEXEC), "-n", str(ranks)] + command
-    done = subprocess.run(command, check=True, capture_output=True, text=True, env=os.environ)
+    done = subprocess.run(command, capture_output=True, text=True, env=os.environ)
+    if done.returncode:
+        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-3000:]}")
     return json.loads(done.stdout)
 
 
