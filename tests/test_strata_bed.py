@@ -37,8 +37,12 @@ def test_bed_is_reused_from_its_key(small_bed):
 def test_bed_at_rest_weight_balances_wall_reactions(small_bed):
     # Measured at static rest, on the state that the leakage stage starts from.
     fx, fy = small_bed.wall_reaction
-    assert fy == pytest.approx(small_bed.weight, rel=0.02)
-    assert abs(fx) < 0.02 * small_bed.weight
+    # The bed is saturated: the walls carry its buoyant weight. Buoyancy is the displaced
+    # water's weight, rho_w/rho_s of the disks' weight.
+    assert small_bed.buoyancy == pytest.approx(small_bed.weight * 1000.0 / 2700.0, rel=1e-9)
+    buoyant_weight = small_bed.weight - small_bed.buoyancy
+    assert fy == pytest.approx(buoyant_weight, rel=0.02)
+    assert abs(fx) < 0.02 * buoyant_weight
     pressure = np.array(small_bed.sector_pressure_kpa)
     assert pressure.shape == (SECTORS,) and pressure[0] > 0 and np.all(pressure >= -1e-9)
 

@@ -34,7 +34,11 @@ STATIC_RELAXATION = 3e-4  # s: relaxation time m/gamma of a mean disk in that ph
 
 @dataclass(frozen=True)
 class Bed:
-    """A consolidated bed on disk and what was measured of it (SI units)."""
+    """A consolidated bed on disk and what was measured of it (SI units; forces per metre).
+
+    ``weight`` is the disks' weight and ``buoyancy`` the upward force of the pore water on
+    them; at rest the walls carry the difference (``wall_reaction``).
+    """
 
     folder: pathlib.Path
     key: str
@@ -44,6 +48,7 @@ class Bed:
     timestep: float
     settle_time: float
     weight: float
+    buoyancy: float
     wall_reaction: tuple[float, float]
     sector_pressure_kpa: tuple[float, ...]
     bonds: int = 0
@@ -85,7 +90,10 @@ def stable_timestep(config: StrataConfig) -> float:
 def model_variables(config: StrataConfig) -> dict[str, object]:
     """Deck variables every strata stage shares: box, tunnel wall, contacts, timestep."""
     ring, c = config.tunnel_geometry, config.contacts
+    from coupling.flow import GAMMA_W
+
     return dict(dt=stable_timestep(config), width=config.domain.width, height=config.domain.height,
+                gamma_w=GAMMA_W,
                 tunnel_cx=ring.cx, tunnel_cy=ring.cy, tunnel_r=ring.radius,
                 kn=c.kn, ks=c.ks, friction=c.friction, wall_kn=c.wall_kn, wall_ks=c.wall_ks,
                 wall_friction=c.wall_friction, damping=c.damping, skin=0.3 * config.particles.d_max)
@@ -171,7 +179,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     finally:
         lmp.close()
     bed = Bed(folder=folder, key=config.bed_key(), atoms=atoms, porosity=porosity, surface=surface,
-              timestep=stable_timestep(config), settle_time=settle_time, weight=0.0,
+              timestep=stable_timestep(config), settle_time=settle_time, weight=0.0, buoyancy=0.0,
               wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
     bed = bring_to_rest(config, bed, comm)
     if rank == 0:
@@ -184,10 +192,11 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     """Stage 2 (``strata_bond.in``): bond the bed, bring it to static rest, measure its loads."""
     from coupling.bonds import bond_counts
     from coupling.decks import run_deck
+    from coupling.plugin import DarcyDragFix
     from coupling.strata.measure import bed_weight, wall_reaction
     from coupling.strata.sectors import sector_loads, wall_contacts
 
-    lmp, _ = open_bed(config, bed, log=bed.folder / "rest.log", comm=comm, setup=False)
+    lmp, library = open_bed(config, bed, log=bed.folder / "rest.log", comm=comm, setup=False)
     try:
         b = config.bonds
         run_deck(lmp, "strata_bond.in", dict(
@@ -200,6 +209,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
         loads = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
         return dataclasses.replace(
             bed, bonds=int(bond_counts(lmp)["intact"]), weight=bed_weight(lmp),
+            buoyancy=DarcyDragFix.attach(lmp, library, "pore_water").total_drag()[1],
             wall_reaction=wall_reaction(lmp),
             sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
     finally:
