@@ -14,6 +14,9 @@ from dataclasses import asdict, dataclass, field
 
 from coupling.tunnel import TunnelGeometry
 
+BED_RECIPE = 2
+"""Version of the bed-building procedure, part of the bed key."""
+
 RES_MINIMUM = 10.0
 """Deisman's particle-size check: below this the particle size changes the soil's response."""
 
@@ -188,6 +191,9 @@ class StrataConfig:
         """A short hash of everything that shapes the consolidated, bonded bed (not the opening)."""
         payload = {name: asdict(getattr(self, name))
                    for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
+        # Bumped whenever the way a bed is built changes (2: consolidated under buoyancy),
+        # so that beds built the old way are not reused.
+        payload["recipe"] = BED_RECIPE
         return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
 
