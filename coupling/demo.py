@@ -19,10 +19,7 @@ Units: SI (m, s, kg, N, Pa); heads in m of water.
 from __future__ import annotations
 
 import csv
-import json
-import os
 import pathlib
-import tempfile
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -31,6 +28,7 @@ from coupling.decks import run_deck
 from coupling.disks import write_disk_data
 from coupling.flow import GAMMA_W, BoundaryHeads, solve_darcy
 from coupling.grid import CellGrid
+from coupling.output_atomic import write_json_atomic
 from coupling.permeability import SOILS, KozenyCarman, conductivity_from_solid_fraction, porosity_3d_from_area
 
 RHO_W = GAMMA_W / 9.81
@@ -185,7 +183,7 @@ def run_demo(demo: HeaveDemo, out: pathlib.Path, progress: bool = True) -> Heave
                            "force_ratio": fix.total_drag()[1] / weight, "bottom_rise_m": rise})
     bar.close()
     lmp.close()
-    _write_json(out / "summary.json", {"settings": asdict(demo), "result": asdict(result),
+    write_json_atomic(out / "summary.json", {"settings": asdict(demo), "result": asdict(result),
                                        "initial_porosity_3d": n0, "timestep_s": demo.timestep})
     return result
 
@@ -194,9 +192,3 @@ def _mean_y(lmp, ids: np.ndarray) -> float:
     now_ids = lmp.numpy.extract_atom("id")
     now_y = lmp.numpy.extract_atom("x")[:, 1]
     return float(np.mean(now_y[np.isin(now_ids, ids)]))
-
-
-def _write_json(path: pathlib.Path, payload: dict) -> None:
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
-        json.dump(payload, stream, indent=2)
-    os.replace(stream.name, path)

@@ -16,9 +16,7 @@ from __future__ import annotations
 
 import json
 import math
-import os
 import pathlib
-import tempfile
 from dataclasses import asdict, dataclass
 
 import numpy as np
@@ -26,6 +24,7 @@ import numpy as np
 from coupling.cells import area_porosity, open_fraction
 from coupling.flow import GAMMA_W, build_tunnel_flow, harmonic_fill, solve_darcy
 from coupling.grid import CellGrid
+from coupling.output_atomic import write_json_atomic
 from coupling.permeability import SOILS, KozenyCarman, porosity_3d_from_area
 from coupling.run_config import RunConfig
 
@@ -132,12 +131,6 @@ def open_wall(lmp, config: RunConfig) -> None:
     from coupling.decks import deck_folder
 
     lmp.file(str(deck_folder() / "common" / "tunnel_wall_open.in"))
-
-
-def _write_json(path: pathlib.Path, payload: dict) -> None:
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
-        json.dump(payload, stream, indent=2)
-    os.replace(stream.name, path)
 
 
 def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
@@ -311,7 +304,7 @@ def _checkpoint(lmp, out: pathlib.Path, state: CouplingState, rank: int, comm) -
     name = f"checkpoint.{state.interval}.restart"
     lmp.command(f"write_restart {out / name}")
     if rank == 0:
-        _write_json(out / STATE, dict(asdict(state), restart=name))
+        write_json_atomic(out / STATE, dict(asdict(state), restart=name))
         for old in out.glob("checkpoint.*.restart"):
             if old.name != name:
                 old.unlink()

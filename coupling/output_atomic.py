@@ -98,3 +98,21 @@ def decode_attr(value: Any) -> Any:
     if isinstance(value, np.generic):
         return value.item()
     return value
+
+
+def write_json_atomic(path: str | os.PathLike, payload: Any) -> pathlib.Path:
+    """Write ``payload`` as indented JSON through :func:`atomic_path`: readers see old or new, never half.
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "state.json"
+    >>> _ = write_json_atomic(target, {"interval": 5})
+    >>> target.read_text()
+    '{\\n  "interval": 5\\n}'
+    """
+    import json
+
+    with atomic_path(path) as tmp:
+        tmp.write_text(json.dumps(payload, indent=2))
+    return pathlib.Path(path)

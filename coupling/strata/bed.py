@@ -12,14 +12,13 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
-import os
 import pathlib
-import tempfile
 from dataclasses import asdict, dataclass
 
 import numpy as np
 
 from coupling.disks import write_disk_data
+from coupling.output_atomic import write_json_atomic
 from coupling.strata.config import StrataConfig
 from coupling.strata.packing import loose_cloud
 
@@ -183,7 +182,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
               wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
     bed = bring_to_rest(config, bed, comm)
     if rank == 0:
-        _write_json(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
+        write_json_atomic(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
                                           for k, v in asdict(bed).items()})
     return bed
 
@@ -214,9 +213,3 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
             sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
     finally:
         lmp.close()
-
-
-def _write_json(path: pathlib.Path, payload: dict) -> None:
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, delete=False, suffix=".partial") as stream:
-        json.dump(payload, stream, indent=2)
-    os.replace(stream.name, path)
