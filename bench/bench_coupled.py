@@ -37,7 +37,7 @@ import numpy as np
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
-from bench_strata import DEFAULT_CACHE, MPIEXEC, bench_bed, bench_config, timing_breakdown  # noqa: E402
+from bench_strata import DEFAULT_CACHE, bench_bed, bench_config, run_json, timing_breakdown  # noqa: E402
 
 TINY = HERE.parent / "examples" / "tiny.toml"
 
@@ -207,12 +207,7 @@ def tiny_run(args) -> dict:
 
 def launch(ranks: int, args, mode: str) -> dict:
     command = [sys.executable, __file__, mode, "--cache", str(args.cache), "--repeats", str(args.repeats)]
-    if ranks > 1:
-        command = [str(MPIEXEC), "-n", str(ranks)] + command
-    done = subprocess.run(command, capture_output=True, text=True, env=os.environ)
-    if done.returncode:
-        raise RuntimeError(f"{' '.join(command)} failed:\n{done.stderr[-3000:]}")
-    return json.loads(done.stdout)
+    return run_json(command, ranks)
 
 
 def main() -> None:

@@ -163,6 +163,11 @@ def launch(ranks: int, args, processors: str | None = None) -> dict:
                "--steps", str(args.steps), "--repeats", str(args.repeats)]
     if processors:
         command += ["--processors", processors]
+    return run_json(command, ranks)
+
+
+def run_json(command: list[str], ranks: int) -> dict:
+    """Run ``command`` (under mpiexec when ``ranks`` > 1) and read the JSON it prints."""
     if ranks > 1:
         command = [str(MPIEXEC), "-n", str(ranks)] + command
     done = subprocess.run(command, capture_output=True, text=True, env=os.environ)
