@@ -198,18 +198,27 @@ void FixContactHistory::unpack_restart(int i, int nth)
   double **extra = atom->extra;
   int m = 0;
   for (int n = 0; n < nth; ++n) m += static_cast<int>(extra[i][m]);
-  ++m;
+  const int size = static_cast<int>(extra[i][m++]);
   const int count = static_cast<int>(extra[i][m++]);
   if (count > maxpartners_)
     error->one(FLERR,
                "Restart holds {} contact records for atom {} but maxpartners is {}: raise the "
                "maxpartners keyword of pair_style linear/contactbond",
                count, atom->tag[i], maxpartners_);
+  // Files written before a field was appended hold fewer fields per record; the size of
+  // the atom's block tells how many, and the missing ones start at zero.
+  const int nfield = count > 0 ? (size - 2) / count - 1 : NFIELD;
+  if (nfield < TOUCHED + 1 || nfield > NFIELD)
+    error->one(FLERR, "Restart contact records of atom {} hold {} fields, this plugin reads {} "
+               "to {}: the file was written by another cavein version", atom->tag[i], nfield,
+               TOUCHED + 1, (int) NFIELD);
   npartner_[i] = count;
   for (int k = 0; k < count; ++k) {
     partner_[i][k] = (tagint) extra[i][m++];
-    for (int v = 0; v < NFIELD; ++v) values_[i][k * NFIELD + v] = extra[i][m++];
-    values_[i][k * NFIELD + TOUCHED] = 0.0;
+    double *rec = values_[i] + k * NFIELD;
+    for (int v = 0; v < nfield; ++v) rec[v] = extra[i][m++];
+    std::fill(rec + nfield, rec + NFIELD, 0.0);
+    rec[TOUCHED] = 0.0;
   }
 }
 

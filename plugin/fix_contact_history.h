@@ -19,6 +19,8 @@ class FixContactHistory : public Fix {
     FN,         // last normal force, compression > 0, on the lower-ID atom along n
     FS,         // last shear force on the lower-ID atom along t
     TOUCHED,    // 1 once the pair computation kept the record this step
+    ROLL,       // rolling moment on the lower-ID atom about z (force*distance); last, so
+                // that restarts written before it existed read with ROLL = 0
     NFIELD
   };
   static constexpr const char *ID = "cavein_contacts";

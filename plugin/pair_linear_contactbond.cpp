@@ -25,12 +25,17 @@ using H = FixContactHistory;
 
 // Table 2 of the reference paper (N/m, N/m, -); the damping ratio is our addition.
 constexpr double kDefaultKn = 1.0e8, kDefaultKs = 5.0e7, kDefaultMu = 0.8, kDefaultDamping = 0.0;
+// Rolling resistance is not part of PFC's linear contact bond model: off unless asked for.
+constexpr double kDefaultRolling = 0.0;
 constexpr int kDefaultMaxPartners = 16;
+// Binary restarts written before the rolling coefficient existed start with maxpartners
+// (>= 1); newer ones start with this marker, then maxpartners, then five coefficients.
+constexpr int kRestartFormat2 = -2;
 }    // namespace
 
 PairLinearContactBond::PairLinearContactBond(LAMMPS *lmp) :
-    Pair(lmp), kn_(nullptr), ks_(nullptr), mu_(nullptr), damping_(nullptr),
-    maxpartners_(kDefaultMaxPartners), maxrad_(0.0), history_(nullptr)
+    Pair(lmp), kn_(nullptr), ks_(nullptr), mu_(nullptr), damping_(nullptr), rolling_(nullptr),
+    maxpartners_(kDefaultMaxPartners), restart_format_(2), maxrad_(0.0), history_(nullptr)
 {
   single_enable = 0;
   restartinfo = 1;
@@ -51,6 +56,7 @@ PairLinearContactBond::~PairLinearContactBond()
     memory->destroy(ks_);
     memory->destroy(mu_);
     memory->destroy(damping_);
+    memory->destroy(rolling_);
   }
 }
 
@@ -66,6 +72,7 @@ void PairLinearContactBond::allocate()
   memory->create(ks_, n, n, "pair:ks");
   memory->create(mu_, n, n, "pair:mu");
   memory->create(damping_, n, n, "pair:damping");
+  memory->create(rolling_, n, n, "pair:rolling");
 }
 
 double PairLinearContactBond::parse_value(const char *keyword, const char *text)
@@ -101,18 +108,20 @@ void PairLinearContactBond::coeff(int narg, char **arg)
 {
   if (narg < 2)
     error->all(FLERR, "Pair linear/contactbond: expected pair_coeff I J [kn v] [ks v] [mu v] "
-               "[damping v]");
+               "[damping v] [rolling v]");
   if (!allocated) allocate();
   int ilo, ihi, jlo, jhi;
   utils::bounds(FLERR, arg[0], 1, atom->ntypes, ilo, ihi, error);
   utils::bounds(FLERR, arg[1], 1, atom->ntypes, jlo, jhi, error);
 
   double kn = kDefaultKn, ks = kDefaultKs, mu = kDefaultMu, damping = kDefaultDamping;
+  double rolling = kDefaultRolling;
   for (int iarg = 2; iarg < narg; iarg += 2) {
     const char *key = arg[iarg];
-    if (strcmp(key, "kn") && strcmp(key, "ks") && strcmp(key, "mu") && strcmp(key, "damping"))
+    if (strcmp(key, "kn") && strcmp(key, "ks") && strcmp(key, "mu") && strcmp(key, "damping") &&
+        strcmp(key, "rolling"))
       error->all(FLERR, "Pair linear/contactbond: unknown pair_coeff keyword {} (allowed: kn, "
-                 "ks, mu, damping)", key);
+                 "ks, mu, damping, rolling)", key);
     if (iarg + 1 >= narg)
       error->all(FLERR, "Pair linear/contactbond: pair_coeff keyword {} needs a value", key);
     const double v = parse_value(key, arg[iarg + 1]);
@@ -125,6 +134,11 @@ void PairLinearContactBond::coeff(int narg, char **arg)
     } else if (!strcmp(key, "mu")) {
       if (!(v >= 0.0)) error->all(FLERR, "Pair linear/contactbond: mu must be >= 0, got {}", arg[iarg + 1]);
       mu = v;
+    } else if (!strcmp(key, "rolling")) {
+      if (!(v >= 0.0))
+        error->all(FLERR, "Pair linear/contactbond: rolling must be >= 0 (rolling friction "
+                   "coefficient), got {}", arg[iarg + 1]);
+      rolling = v;
     } else {
       if (!(v >= 0.0 && v <= 1.0))
         error->all(FLERR, "Pair linear/contactbond: damping must be in [0, 1] (critical damping "
@@ -140,6 +154,7 @@ void PairLinearContactBond::coeff(int narg, char **arg)
       ks_[i][j] = ks;
       mu_[i][j] = mu;
       damping_[i][j] = damping;
+      rolling_[i][j] = rolling;
       setflag[i][j] = 1;
       ++count;
     }
@@ -187,6 +202,7 @@ double PairLinearContactBond::init_one(int i, int j)
   ks_[j][i] = ks_[i][j];
   mu_[j][i] = mu_[i][j];
   damping_[j][i] = damping_[i][j];
+  rolling_[j][i] = rolling_[i][j];
   // The size-aware neighbor list adds the skin to ri + rj; this cutoff sets the ghost cutoff.
   return 2.0 * maxrad_;
 }
@@ -283,6 +299,17 @@ void PairLinearContactBond::compute(int eflag, int vflag)
           }
         }
       }
+      // Rolling resistance (PFC's rolling resistance linear model): an incremental
+      // spring on the relative rotation, k_r = k_s Rbar^2, capped at mu_r Rbar Fn. Only
+      // compression caps it, so a bonded pair in tension carries no moment.
+      double roll = 0.0;
+      const double mu_r = rolling_[ta][tb];
+      if (keep && mu_r > 0.0) {
+        const double rbar = radius[a] * radius[b] / (radius[a] + radius[b]);
+        roll = rec[H::ROLL] - ks * rbar * rbar * (omega[a][2] - omega[b][2]) * dt;
+        const double cap = mu_r * rbar * std::max(fn_el, 0.0);
+        if (std::fabs(roll) > cap) roll = std::copysign(cap, roll);
+      }
       double fn = fn_el;
       if (keep && damping_[ta][tb] > 0.0) {
         const double meff = rmass[a] * rmass[b] / (rmass[a] + rmass[b]);
@@ -294,6 +321,7 @@ void PairLinearContactBond::compute(int eflag, int vflag)
       rec[H::FN] = fn;
       rec[H::FS] = fs;
       rec[H::TOUCHED] = keep ? 1.0 : 0.0;
+      rec[H::ROLL] = roll;
       if (kj >= 0) std::copy(rec, rec + H::NFIELD, hist.record(j, kj));
       if (!keep) continue;
 
@@ -302,11 +330,11 @@ void PairLinearContactBond::compute(int eflag, int vflag)
       const double sign_i = i_first ? 1.0 : -1.0;
       f[i][0] += sign_i * fxa;
       f[i][1] += sign_i * fya;
-      torque[i][2] -= (i_first ? la : lb) * fs;
+      torque[i][2] += sign_i * roll - (i_first ? la : lb) * fs;
       if (j < nlocal) {
         f[j][0] -= sign_i * fxa;
         f[j][1] -= sign_i * fya;
-        torque[j][2] -= (i_first ? lb : la) * fs;
+        torque[j][2] += -sign_i * roll - (i_first ? lb : la) * fs;
       }
       if (evflag)
         ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, sign_i * fxa, sign_i * fya, 0.0, dxij, dyij, 0.0);
@@ -365,8 +393,8 @@ void PairLinearContactBond::write_restart(FILE *fp)
     for (int j = i; j <= atom->ntypes; ++j) {
       fwrite(&setflag[i][j], sizeof(int), 1, fp);
       if (setflag[i][j]) {
-        const double c[4] = {kn_[i][j], ks_[i][j], mu_[i][j], damping_[i][j]};
-        fwrite(c, sizeof(double), 4, fp);
+        const double c[5] = {kn_[i][j], ks_[i][j], mu_[i][j], damping_[i][j], rolling_[i][j]};
+        fwrite(c, sizeof(double), 5, fp);
       }
     }
 }
@@ -381,29 +409,39 @@ void PairLinearContactBond::read_restart(FILE *fp)
       if (me == 0) utils::sfread(FLERR, &setflag[i][j], sizeof(int), 1, fp, nullptr, error);
       MPI_Bcast(&setflag[i][j], 1, MPI_INT, 0, world);
       if (!setflag[i][j]) continue;
-      double c[4];
-      if (me == 0) utils::sfread(FLERR, c, sizeof(double), 4, fp, nullptr, error);
-      MPI_Bcast(c, 4, MPI_DOUBLE, 0, world);
+      const int ncoeff = restart_format_ >= 2 ? 5 : 4;
+      double c[5] = {0.0, 0.0, 0.0, 0.0, kDefaultRolling};
+      if (me == 0) utils::sfread(FLERR, c, sizeof(double), ncoeff, fp, nullptr, error);
+      MPI_Bcast(c, 5, MPI_DOUBLE, 0, world);
       kn_[i][j] = c[0];
       ks_[i][j] = c[1];
       mu_[i][j] = c[2];
       damping_[i][j] = c[3];
+      rolling_[i][j] = c[4];
     }
 }
 
 void PairLinearContactBond::write_restart_settings(FILE *fp)
 {
+  fwrite(&kRestartFormat2, sizeof(int), 1, fp);
   fwrite(&maxpartners_, sizeof(int), 1, fp);
 }
 
 void PairLinearContactBond::read_restart_settings(FILE *fp)
 {
-  if (comm->me == 0) utils::sfread(FLERR, &maxpartners_, sizeof(int), 1, fp, nullptr, error);
-  MPI_Bcast(&maxpartners_, 1, MPI_INT, 0, world);
+  int first = 0;
+  if (comm->me == 0) utils::sfread(FLERR, &first, sizeof(int), 1, fp, nullptr, error);
+  MPI_Bcast(&first, 1, MPI_INT, 0, world);
+  restart_format_ = first == kRestartFormat2 ? 2 : 1;
+  maxpartners_ = first;
+  if (restart_format_ == 2) {
+    if (comm->me == 0) utils::sfread(FLERR, &maxpartners_, sizeof(int), 1, fp, nullptr, error);
+    MPI_Bcast(&maxpartners_, 1, MPI_INT, 0, world);
+  }
 }
 
 double PairLinearContactBond::memory_usage()
 {
   const double n = atom->ntypes + 1;
-  return 5.0 * n * n * sizeof(double);
+  return 6.0 * n * n * sizeof(double);
 }

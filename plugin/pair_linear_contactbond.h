@@ -29,8 +29,9 @@ class PairLinearContactBond : public Pair {
   double bond_contacts(int groupbit, double tolerance, double tensile, double shear);
 
  private:
-  double **kn_, **ks_, **mu_, **damping_;
+  double **kn_, **ks_, **mu_, **damping_, **rolling_;
   int maxpartners_;
+  int restart_format_;
   double maxrad_;
   FixContactHistory *history_;
 

@@ -185,6 +185,87 @@ def test_bonded_pair_breaks_at_the_shear_strength_then_slides_at_mu_fn(lmp_with_
     np.testing.assert_array_equal(forces[-10:], 0.0)
 
 
+
+def counter_rotating_disks(lmp, overlap, rolling, omega1=0.25):
+    """Disks of 2 and 3 mm that roll on each other without sliding: at the contact point
+    their surfaces move together, so only the rolling spring is loaded. Returns the
+    rolling stiffness ks Rbar^2 and the relative angular velocity omega1 - omega2."""
+    d1, d2 = 0.002, 0.003
+    two_disks(lmp, d1, d2, -overlap, pair_coeff=f"* * rolling {rolling}")
+    la, lb = d1 / 2 - overlap / 2, d2 / 2 - overlap / 2
+    omega2 = -la / lb * omega1
+    lmp.commands_string(f"set atom 1 omega 0 0 {omega1!r}\nset atom 2 omega 0 0 {omega2!r}\nrun 0")
+    rbar = (d1 / 2) * (d2 / 2) / (d1 / 2 + d2 / 2)
+    return KS * rbar ** 2, rbar, omega1 - omega2
+
+
+def torques(lmp, steps):
+    """Torque (z) on disks 1 and 2 after each of ``steps`` single steps."""
+    out = []
+    for _ in range(steps):
+        lmp.command("run 1 pre no post no")
+        out.append((force(lmp, 1)[1][2], force(lmp, 2)[1][2]))
+    return np.array(out)
+
+
+def test_rolling_moment_is_elastic_then_capped_at_mu_r_rbar_fn(lmp_with_plugin):
+    lmp, library = lmp_with_plugin
+    overlap, mu_r = 1.0e-7, 0.25                     # Fn = 10 N
+    kr, rbar, spin = counter_rotating_disks(lmp, overlap, mu_r)
+    cap = mu_r * rbar * KN * overlap                 # 1.5e-3 N m, reached after 200 steps
+    moment = torques(lmp, 400)
+    steps = np.arange(1, 401)
+    expected = -np.minimum(kr * spin * DT * steps, cap)   # opposes disk 1's relative spin
+    np.testing.assert_allclose(moment[:, 0], expected, rtol=1e-6, atol=1e-12 * cap)
+    np.testing.assert_allclose(moment[:, 1], -moment[:, 0], rtol=1e-9)
+    assert (expected > -cap).sum() > 150 and (expected == -cap).sum() > 150
+    # Rolling without sliding loads no shear spring: the force stays along the centre line.
+    f1 = force(lmp, 1)[0]
+    assert f1[0] == pytest.approx(-KN * overlap, rel=1e-9) and abs(f1[1]) < 1e-9
+    # Turned back, the spring unloads along the elastic slope (the moment is history,
+    # not a function of the spin), through zero to the cap on the other side.
+    lmp.commands_string(f"set atom 1 omega 0 0 {-0.25!r}\nset atom 2 omega 0 0 "
+                        f"{(spin - 0.25)!r}")
+    back = torques(lmp, 500)
+    expected = np.minimum(-cap + kr * spin * DT * np.arange(1, 501), cap)
+    np.testing.assert_allclose(back[:, 0], expected, rtol=1e-6, atol=1e-9 * cap)
+
+
+def test_without_rolling_friction_disks_roll_freely(lmp_with_plugin):
+    lmp, _ = lmp_with_plugin
+    counter_rotating_disks(lmp, 1.0e-7, 0.0)
+    moment = torques(lmp, 50)
+    assert np.abs(moment).max() < 1e-15
+
+
+def test_rolling_moment_needs_compression(lmp_with_plugin):
+    lmp, _ = lmp_with_plugin
+    kr, rbar, spin = counter_rotating_disks(lmp, 0.0, 0.5)   # touching, Fn = 0
+    bond(lmp)                                                # a bond with no force
+    moment = torques(lmp, 50)
+    assert bond_counts(lmp)["intact"] == 1 and np.abs(moment).max() < 1e-15
+
+
+def test_restart_keeps_the_rolling_moment_and_coefficient(lmp_with_plugin, tmp_path):
+    lmp, _ = lmp_with_plugin
+    overlap, mu_r = 1.0e-7, 0.25
+    kr, rbar, spin = counter_rotating_disks(lmp, overlap, mu_r)
+    torques(lmp, 100)                                # half way up the elastic branch
+    lmp.command(f"write_restart {tmp_path / 'rolling.restart'}")
+    before = torques(lmp, 300)
+    lmp.command("clear")
+    lmp.commands_string(f"""
+atom_modify map array
+newton off
+read_restart {tmp_path / 'rolling.restart'}
+comm_modify vel yes
+neighbor 0.0005 bin
+run 0
+""")
+    after = torques(lmp, 300)
+    np.testing.assert_allclose(after, before, rtol=1e-12, atol=0)
+    assert before[-1, 0] == pytest.approx(-mu_r * rbar * KN * overlap, rel=1e-9)
+
 def test_bond_tolerance_is_relative_to_the_smaller_radius(lmp_with_plugin):
     lmp, _ = lmp_with_plugin
     # Gap 0.9 um: bonded with tolerance 0.01 of the 0.1 mm radius? 0.01 * 1e-4 = 1 um: yes.
@@ -346,6 +427,7 @@ def test_normal_damping_gives_the_restitution_of_a_linear_dashpot(lmp_with_plugi
     ("pair_coeff * * ks -5e7", "ks must be >= 0"),
     ("pair_coeff * * mu -0.1", "mu must be >= 0"),
     ("pair_coeff * * damping 1.5", r"damping must be in \[0, 1\]"),
+    ("pair_coeff * * rolling -0.1", r"rolling must be >= 0 \(rolling friction coefficient\)"),
     ("pair_coeff * * colour red", "unknown pair_coeff keyword colour"),
     ("pair_coeff * * kn", "keyword kn needs a value"),
     ("pair_coeff * * kn stiff", "kn must be a finite number"),
