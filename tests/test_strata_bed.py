@@ -1,11 +1,16 @@
 """The consolidated strata bed: porosity, static balance, sector loads; bad input."""
 from __future__ import annotations
 
+import hashlib
+import json
+from dataclasses import asdict, replace
+
 import numpy as np
 import pytest
 
 from coupling.strata.bed import build_bed, critical_timestep, load_bed, open_bed
-from coupling.strata.config import Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel
+from coupling.strata.config import (BED_RECIPE, Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel,
+                                    strata_from_toml)
 from coupling.strata.measure import bed_weight, wall_reaction
 from coupling.strata.sectors import SECTORS, sector_loads, wall_contacts
 
@@ -89,6 +94,8 @@ PARTS = {"tunnel": Tunnel, "opening": Opening, "particles": Particles, "contacts
     ("opening", dict(arc_length=0.1), "opening.arc_length"),
     ("particles", dict(d_min=0.005, d_max=0.003, allow_small_res=True), "particles.d_max"),
     ("contacts", dict(kn=-1.0), "contacts.kn"),
+    ("contacts", dict(rolling_friction=-0.1), "contacts.rolling_friction"),
+    ("contacts", dict(rolling_friction=1.5), "contacts.rolling_friction"),
     ("bonds", dict(tensile_strength=-5.0), "bonds.tensile_strength"),
     ("particles", dict(d_min=0.003, d_max=0.005), "RES"),
 ])
@@ -106,3 +113,19 @@ def test_paper_geometry_and_res():
     assert start < 270 < 300 < end
     assert paper.tunnel_geometry.cy + paper.tunnel_geometry.radius == pytest.approx(0.66 - 0.4)
     assert critical_timestep(paper) == pytest.approx(np.sqrt(2700 * np.pi * 0.000125 ** 2 / 1e8))
+
+
+def test_rolling_friction_keys_its_own_bed_and_leaves_older_keys_alone():
+    plain = StrataConfig(domain=SMALL.domain, tunnel=SMALL.tunnel, particles=SMALL.particles)
+    rolling = replace(plain, contacts=Contacts(rolling_friction=0.3))
+    assert rolling.bed_key() != plain.bed_key()
+    # With rolling resistance off the key is the one of a config written before it existed.
+    payload = {name: asdict(getattr(plain, name)) for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
+    del payload["contacts"]["rolling_friction"]
+    payload["recipe"] = BED_RECIPE
+    assert plain.bed_key() == hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def test_rolling_friction_reads_from_toml():
+    config = strata_from_toml({"contacts": {"rolling_friction": 0.4}})
+    assert config.contacts.rolling_friction == 0.4 and StrataConfig().contacts.rolling_friction == 0.0

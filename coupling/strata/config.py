@@ -91,7 +91,13 @@ class Particles:
 @dataclass(frozen=True)
 class Contacts:
     """Linear contacts (PFC's linear model): stiffnesses in N/m, friction coefficients, and
-    PFC local damping (applied by ``fix damping/cundall``)."""
+    PFC local damping (applied by ``fix damping/cundall``).
+
+    ``rolling_friction`` is the rolling resistance coefficient mu_r of disk-disk contacts
+    (PFC's rolling resistance linear model: rolling stiffness ks Rbar^2, moment capped at
+    mu_r Rbar Fn with Rbar = ri rj / (ri + rj)); 0, the default, is PFC's linear contact
+    bond model, in which disks roll freely.
+    """
 
     kn: float = 1e8
     ks: float = 5e7
@@ -100,6 +106,7 @@ class Contacts:
     wall_ks: float = 1e8
     wall_friction: float = 0.6
     damping: float = 0.7
+    rolling_friction: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("kn", "ks", "wall_kn", "wall_ks"):
@@ -109,6 +116,10 @@ class Contacts:
             value = getattr(self, name)
             _require(value >= 0, f"contacts.{name}", value, ">= 0")
         _require(0 <= self.damping < 1, "contacts.damping", self.damping, "in [0, 1)")
+        # The capped moment is the normal force shifted mu_r Rbar off the line of centres;
+        # mu_r <= 1 keeps that point inside the smaller disk (Rbar < min(ri, rj)).
+        _require(0 <= self.rolling_friction <= 1, "contacts.rolling_friction", self.rolling_friction,
+                 "in [0, 1] (0: no rolling resistance)")
 
 
 @dataclass(frozen=True)
@@ -191,6 +202,10 @@ class StrataConfig:
         """A short hash of everything that shapes the consolidated, bonded bed (not the opening)."""
         payload = {name: asdict(getattr(self, name))
                    for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
+        # Rolling resistance came later: left out while off, so that beds built before it
+        # keep their keys, and in once on, so that they are not reused for a soil with it.
+        if self.contacts.rolling_friction == 0:
+            del payload["contacts"]["rolling_friction"]
         # Bumped whenever the way a bed is built changes (2: consolidated under buoyancy),
         # so that beds built the old way are not reused.
         payload["recipe"] = BED_RECIPE
@@ -209,7 +224,8 @@ TOML_KEYS = {
                               "seed": ("seed", None), "allow_small_res": ("allow_small_res", None)}),
     "contacts": (Contacts, {"kn_N_per_m": ("kn", 1.0), "ks_N_per_m": ("ks", 1.0), "friction": ("friction", 1.0),
                             "wall_kn_N_per_m": ("wall_kn", 1.0), "wall_ks_N_per_m": ("wall_ks", 1.0),
-                            "wall_friction": ("wall_friction", 1.0), "damping": ("damping", 1.0)}),
+                            "wall_friction": ("wall_friction", 1.0), "damping": ("damping", 1.0),
+                            "rolling_friction": ("rolling_friction", 1.0)}),
     "bonds": (Bonds, {"enabled": ("enabled", None), "tensile_strength_N": ("tensile_strength", 1.0),
                       "shear_strength_N": ("shear_strength", 1.0), "gap_tolerance": ("gap_tolerance", 1.0)}),
 }
