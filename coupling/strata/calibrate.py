@@ -26,6 +26,9 @@ import numpy as np
 
 from coupling.strata.config import StrataConfig
 
+MAX_INERTIAL_NUMBER = 1e-3
+"""Above it a granular flow is no longer quasi-static (GDR MiDi 2004): inertia adds strength."""
+
 DEFAULT_STRESSES = (2e3, 5e3, 10e3)
 """Confining stresses (Pa): the range at the tunnel of the model test (crown 0.4 m deep,
 vertical stress about 0.4 m x 17 kN/m^3 = 7 kPa, lateral about half of it)."""
@@ -40,9 +43,9 @@ class BiaxialSettings:
     """
 
     cell: float = 0.1
-    rate: float = 0.02
-    axial_strain: float = 0.01
-    modulus: float = 1e7
+    rate: float = 0.1
+    axial_strain: float = 0.05
+    modulus: float = 1e6
     pdamp: float = 1e-3
     compact_rate: float = 0.5
     prep_friction: float = 0.0
@@ -71,6 +74,14 @@ class BiaxialSettings:
         """``I = rate * d_mean * sqrt(rho / sigma3)``: quasi-static while I << 1e-3."""
         p = config.particles
         return self.rate * 0.5 * (p.d_min + p.d_max) * math.sqrt(p.density / sigma3)
+
+    def check_quasi_static(self, config: StrataConfig, sigma3: float) -> None:
+        """Refuse a test whose inertial number reaches ``MAX_INERTIAL_NUMBER``."""
+        inertial = self.inertial_number(config, sigma3)
+        if inertial >= MAX_INERTIAL_NUMBER:
+            raise ValueError(f"rate = {self.rate!r} 1/s gives the inertial number I = {inertial:.2g} at "
+                             f"sigma3 = {sigma3:g} Pa: must be < {MAX_INERTIAL_NUMBER:g} (quasi-static); "
+                             f"lower the rate below {self.rate * MAX_INERTIAL_NUMBER / inertial:.3g} 1/s")
 
 
 @dataclass(frozen=True)
@@ -187,6 +198,7 @@ def deck_variables(config: StrataConfig, settings: BiaxialSettings, sigma3: floa
     # LAMMPS random seeds must be > 0; a config's seed may be 0.
     return dict(cell=settings.cell, d_min=p.d_min, d_max=p.d_max, density=p.density, porosity=p.target_porosity,
                 seed=p.seed + 1, scale=settings.scale, kn=c.kn, ks=c.ks, friction=c.friction,
+                rolling_friction=c.rolling_friction,
                 damping=c.damping, skin=0.3 * p.d_max, dt=dt, bonding="yes" if b.enabled else "no",
                 gap_tolerance=b.gap_tolerance, tensile_strength=b.tensile_strength,
                 shear_strength=b.shear_strength,
@@ -209,6 +221,7 @@ def run_biaxial(config: StrataConfig, settings: BiaxialSettings, sigma3: float,
 
     if not sigma3 > 0:
         raise ValueError(f"sigma3 = {sigma3!r} must be > 0 Pa")
+    settings.check_quasi_static(config, sigma3)
     folder = pathlib.Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
     tag = f"{sigma3:.0f}Pa"
@@ -263,6 +276,8 @@ def calibrate(config: StrataConfig, folder: pathlib.Path, stresses=DEFAULT_STRES
     With ``workers`` > 1 the tests run in that many separate processes (one LAMMPS each).
     """
     stresses = tuple(float(s) for s in _positive_array("stresses", stresses))
+    for sigma3 in stresses:
+        settings.check_quasi_static(config, sigma3)
     started = time.perf_counter()
     jobs = [(config, settings, s, pathlib.Path(folder)) for s in stresses]
     if workers > 1:
