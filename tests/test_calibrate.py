@@ -128,6 +128,42 @@ def test_bonds_give_cohesion(unbonded, strong):
     assert all(s.peak_deviator > u.peak_deviator for s, u in zip(strong.tests, unbonded.tests))
 
 
+# Long enough for the frictional peak of unbonded disks (a few % of axial strain).
+FRICTIONAL = replace(FAST, rate=0.1, axial_strain=0.03, modulus=1e6)
+
+
+def with_rolling(config: StrataConfig, rolling: float) -> StrataConfig:
+    return replace(config, contacts=replace(config.contacts, rolling_friction=rolling),
+                   bonds=Bonds(enabled=False))
+
+
+@pytest.fixture(scope="module")
+def free_rolling(tmp_path_factory):
+    return calibrate(with_rolling(SMALL, 0.0), tmp_path_factory.mktemp("free"), STRESSES, FRICTIONAL)
+
+
+@pytest.fixture(scope="module")
+def rolling_resistance(tmp_path_factory):
+    return calibrate(with_rolling(SMALL, 0.5), tmp_path_factory.mktemp("rolling"), STRESSES, FRICTIONAL)
+
+
+def test_free_disks_are_weak_and_rolling_resistance_makes_them_a_sand(free_rolling, rolling_resistance):
+    # Disks with friction 0.8 that roll freely: the envelope of cavein's cells is near
+    # 17 deg, far below a sand's 30-40 deg; resisting the rolling raises it.
+    free, rolling = free_rolling.fit, rolling_resistance.fit
+    assert free.friction_angle_deg < 25.0
+    assert rolling.friction_angle_deg > free.friction_angle_deg + 8.0
+    assert all(r.peak_deviator > f.peak_deviator for r, f in zip(rolling_resistance.tests, free_rolling.tests))
+    for fit in (free, rolling):
+        # Unbonded: no cohesion beyond the scatter of a 120-disk cell (a few % of sigma3).
+        assert abs(fit.cohesion) < 0.05 * max(STRESSES) and fit.r_squared > 0.95
+
+
+def test_a_test_that_is_not_quasi_static_is_refused_before_lammps(tmp_path):
+    with pytest.raises(ValueError, match="inertial number"):
+        calibrate(SMALL, tmp_path, STRESSES, replace(FAST, rate=5.0))
+
+
 def test_single_test_writes_history(tmp_path):
     result = run_biaxial(with_bond_strength(SMALL, 5.0), FAST, 4e3, tmp_path)
     rows = np.loadtxt(tmp_path / "biaxial_4000Pa.txt", ndmin=2)
@@ -145,5 +181,7 @@ def test_cli_calibrates_soil_b(tmp_path, capsys):
     assert args.func(args) == 0
     record = json.loads((tmp_path / "calibration.json").read_text())
     assert len(record["tests"]) == 3
+    # Soil B of the paper's Table 1, the model-test soil: within 15 % on both.
     assert record["fit"]["cohesion"] == pytest.approx(1810.0, rel=0.15)
+    assert record["fit"]["friction_angle_deg"] == pytest.approx(35.56, rel=0.15)
     assert "Mohr-Coulomb" in capsys.readouterr().out

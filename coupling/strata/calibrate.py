@@ -3,11 +3,18 @@
 Each test (``lammps_inputs/biaxial.in``) builds a periodic square cell of the config's disks
 at its target porosity (no walls, so no wall friction or boundary layer), compacts it
 isotropically to a seating stress common to all tests, brings it to the confining stress
-sigma3, bonds it there and shortens it axially at a constant strain rate while ``fix press/berendsen`` holds the lateral
-stress. The peak of the deviator gives sigma1; three or more tests give the line
+sigma3, bonds it there and shortens it axially at a constant strain rate while
+``fix press/berendsen`` holds the lateral stress. The largest deviator up to
+``axial_strain`` gives sigma1; three or more tests give the line
 ``sigma1 = Kp sigma3 + 2 c sqrt(Kp)`` with ``Kp = tan^2(45 deg + phi/2)``. The fit uses the
-lateral stress measured at the peak, not the target: the Berendsen servo lags behind a
-dilating sample by ``3 B tau`` times its lateral strain rate (a few hundred Pa here).
+lateral stress measured at the peak, not the target: the servo holds it a few hundred Pa
+above the target while the sample dilates.
+
+Which peak that is depends on the confinement. At low sigma3 the bonds give a brittle peak
+within the first 0.1 % of axial strain; at higher sigma3 the bonds break early and the
+largest deviator is the frictional one after a few % of strain, which needs rolling
+resistance (``[strata.contacts] rolling_friction``) to reach a sand's friction angle:
+disks that roll freely give about 17 degrees whatever their sliding friction.
 
 Units at the boundary are SI: stresses in Pa, lengths in m, rates in 1/s. Disks are 2D with
 a unit thickness of 1 m, so bond strengths and contact forces are forces per metre of
@@ -39,7 +46,12 @@ class BiaxialSettings:
     """How one biaxial test is run (SI units); times in s, stresses in Pa, rates in 1/s.
 
     Every test compacts the cell to ``seat_stress`` (so all start from one packing), confines
-    it to its sigma3, bonds it there and loads it to ``axial_strain``.
+    it to its sigma3, bonds it there and loads it to ``axial_strain``. The frictional peak of
+    disks with rolling resistance comes at 3 to 5 % of axial strain (1 % missed it); the
+    rate 0.1/s keeps the inertial number below 5e-4 for 2.5 to 5 mm disks at 2 kPa. The
+    servo's ``modulus`` (1e6 Pa) is well below the bonded cell's stiffness (about 3e7 Pa:
+    13 kPa of deviator at 0.04 % strain): the lower it is, the closer the servo follows the
+    dilation (with 1e6 Pa it held sigma3 within 0.5 kPa of its target).
     """
 
     cell: float = 0.1

@@ -44,8 +44,11 @@ def write_json(path: pathlib.Path, payload: dict) -> pathlib.Path:
 
 
 def summary(calibration: Calibration) -> str:
-    """Readable lines: one per test, then the fit (kPa, degrees)."""
-    lines = []
+    """Readable lines: the soil's micro-parameters, one line per test, then the fit (kPa, degrees)."""
+    c, b = calibration.config.contacts, calibration.config.bonds
+    bonds = (f"bond strengths {b.tensile_strength:g} N (tensile), {b.shear_strength:g} N (shear)"
+             if b.enabled else "no bonds")
+    lines = [f"friction {c.friction:g}, rolling friction {c.rolling_friction:g}, {bonds}"]
     for t in calibration.tests:
         lines.append(f"sigma3 {t.sigma3 / 1e3:7.3f} kPa (target {t.sigma3_target / 1e3:g}): peak sigma1 "
                      f"{t.sigma1 / 1e3:7.3f} kPa, deviator {t.peak_deviator / 1e3:6.3f} kPa at axial strain "
