@@ -58,7 +58,7 @@ def test_calibrate_refuses_bad_stresses_before_lammps(stresses, tmp_path):
 
 
 @pytest.mark.parametrize("values, name", [(dict(rate=0.0), "rate"), (dict(scale=1.2), "scale"),
-                                          (dict(seat_stress=-1.0), "seat_stress")])
+                                          (dict(seat_stress=-1.0), "seat_stress"), (dict(packings=0), "packings")])
 def test_bad_settings_are_refused(values, name):
     with pytest.raises(ValueError, match=name):
         BiaxialSettings(**values)
@@ -66,7 +66,7 @@ def test_bad_settings_are_refused(values, name):
 
 def test_cli_refuses_too_few_stresses(tmp_path, capsys):
     code = calibrate_cli.run(calibrate_cli.argparse.Namespace(
-        config=EXAMPLES / "soil_B.toml", out=tmp_path, stresses_kpa=[2.0, 5.0], workers=1))
+        config=EXAMPLES / "soil_B.toml", out=tmp_path, stresses_kpa=[2.0, 5.0], workers=1, packings=1))
     assert code == 2 and "stresses-kpa" in capsys.readouterr().err
 
 
@@ -157,6 +157,18 @@ def test_free_disks_are_weak_and_rolling_resistance_makes_them_a_sand(free_rolli
     for fit in (free, rolling):
         # Unbonded: no cohesion beyond the scatter of a 120-disk cell (a few % of sigma3).
         assert abs(fit.cohesion) < 0.05 * max(STRESSES) and fit.r_squared > 0.95
+
+
+def test_packings_are_other_seeds_and_all_enter_the_fit(tmp_path):
+    config = replace(SMALL, bonds=Bonds(enabled=False))
+    both = calibrate(config, tmp_path, STRESSES, replace(FAST, packings=2))
+    assert [t.packing_seed for t in both.tests] == [1, 1, 1, 2, 2, 2]
+    assert (tmp_path / "packing_2" / "biaxial_6000Pa.txt").is_file()
+    first, second = both.tests[:3], both.tests[3:]
+    # Another packing of the same disks: another peak at the same confinement.
+    assert all(a.peak_deviator != b.peak_deviator for a, b in zip(first, second))
+    fit = mohr_coulomb_fit([t.sigma3 for t in both.tests], [t.sigma1 for t in both.tests])
+    assert both.fit == fit and len(both.fit.residuals) == 6
 
 
 def test_a_test_that_is_not_quasi_static_is_refused_before_lammps(tmp_path):

@@ -69,6 +69,7 @@ class BiaxialSettings:
     confine_time: float = 0.04
     sample_every: int = 500
     smooth: int = 5
+    packings: int = 1
 
     def __post_init__(self) -> None:
         for name in ("cell", "rate", "axial_strain", "modulus", "pdamp", "compact_rate", "expand_time",
@@ -79,6 +80,8 @@ class BiaxialSettings:
             raise ValueError(f"scale = {self.scale!r} must lie in (0, 1)")
         if not self.seat_stress > 0:
             raise ValueError(f"seat_stress = {self.seat_stress!r} must be > 0 Pa")
+        if not (isinstance(self.packings, int) and 1 <= self.packings <= 20):
+            raise ValueError(f"packings = {self.packings!r} must be a whole number in [1, 20]")
         if self.sample_every < 1 or self.smooth < 1:
             raise ValueError("sample_every and smooth must be whole numbers >= 1")
 
@@ -105,6 +108,7 @@ class BiaxialResult:
     """
 
     sigma3_target: float
+    packing_seed: int
     sigma3: float
     sigma1: float
     peak_deviator: float
@@ -250,7 +254,7 @@ def run_biaxial(config: StrataConfig, settings: BiaxialSettings, sigma3: float,
     history = np.loadtxt(history_path, ndmin=2)
     index, smoothed = peak_of_history(history, settings.smooth)
     sigma3_peak, sigma1_peak = float(smoothed[index, 2]), float(smoothed[index, 3])
-    return BiaxialResult(sigma3_target=float(sigma3), sigma3=sigma3_peak, sigma1=sigma1_peak,
+    return BiaxialResult(sigma3_target=float(sigma3), packing_seed=config.particles.seed, sigma3=sigma3_peak, sigma1=sigma1_peak,
                          peak_deviator=sigma1_peak - sigma3_peak, peak_strain=float(history[index, 1]),
                          porosity=float(history[0, 4]), atoms=atoms, bonds_created=created,
                          bonds_at_peak=int(history[index, 5]),
@@ -286,12 +290,20 @@ def calibrate(config: StrataConfig, folder: pathlib.Path, stresses=DEFAULT_STRES
     """Biaxial tests at every confining stress of ``stresses`` (Pa) and their Mohr-Coulomb fit.
 
     With ``workers`` > 1 the tests run in that many separate processes (one LAMMPS each).
+    With ``settings.packings`` > 1 every stress is tested on that many packings (particle
+    seeds ``seed``, ``seed + 1``, ...; logs in ``folder/packing_<seed>``) and the fit goes
+    through all peaks: the peaks of one 700-disk cell scatter by several %, and the fit's
+    cohesion with them.
     """
     stresses = tuple(float(s) for s in _positive_array("stresses", stresses))
     for sigma3 in stresses:
         settings.check_quasi_static(config, sigma3)
     started = time.perf_counter()
-    jobs = [(config, settings, s, pathlib.Path(folder)) for s in stresses]
+    jobs = []
+    for k in range(settings.packings):
+        packing = replace(config, particles=replace(config.particles, seed=config.particles.seed + k))
+        where = pathlib.Path(folder) / f"packing_{packing.particles.seed}" if settings.packings > 1 else pathlib.Path(folder)
+        jobs += [(packing, settings, s, where) for s in stresses]
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn")) as pool:
             tests = tuple(pool.map(_run_one, jobs))

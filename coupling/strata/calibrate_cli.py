@@ -9,8 +9,8 @@ Examples
 >>> parser = argparse.ArgumentParser(prog="cavein")
 >>> register(parser.add_subparsers(dest="command"))
 >>> args = parser.parse_args(["calibrate", "soil_B.toml", "--stresses-kpa", "2", "5", "10"])
->>> args.func.__name__, args.stresses_kpa, str(args.out)
-('run', [2.0, 5.0, 10.0], 'runs/calibration')
+>>> args.func.__name__, args.stresses_kpa, str(args.out), args.packings
+('run', [2.0, 5.0, 10.0], 'runs/calibration', 1)
 """
 from __future__ import annotations
 
@@ -22,7 +22,7 @@ import sys
 import tempfile
 import tomllib
 
-from coupling.strata.calibrate import DEFAULT_STRESSES, Calibration, calibrate
+from coupling.strata.calibrate import DEFAULT_STRESSES, BiaxialSettings, Calibration, calibrate
 from coupling.strata.config import strata_from_toml
 
 
@@ -50,7 +50,7 @@ def summary(calibration: Calibration) -> str:
              if b.enabled else "no bonds")
     lines = [f"friction {c.friction:g}, rolling friction {c.rolling_friction:g}, {bonds}"]
     for t in calibration.tests:
-        lines.append(f"sigma3 {t.sigma3 / 1e3:7.3f} kPa (target {t.sigma3_target / 1e3:g}): peak sigma1 "
+        lines.append(f"seed {t.packing_seed}: sigma3 {t.sigma3 / 1e3:7.3f} kPa (target {t.sigma3_target / 1e3:g}): peak sigma1 "
                      f"{t.sigma1 / 1e3:7.3f} kPa, deviator {t.peak_deviator / 1e3:6.3f} kPa at axial strain "
                      f"{t.peak_strain:.4f}; porosity {t.porosity:.3f}, bonds {t.bonds_created} -> "
                      f"{t.bonds_at_peak} at peak, I = {t.inertial_number:.1e}, {t.seconds:.0f} s")
@@ -71,10 +71,11 @@ def run(args: argparse.Namespace) -> int:
         stresses = [1e3 * s for s in args.stresses_kpa]
         if len(stresses) < 3 or min(stresses) <= 0:
             raise ValueError(f"--stresses-kpa needs three or more values > 0, got {args.stresses_kpa}")
+        settings = BiaxialSettings(packings=args.packings)
     except (ValueError, OSError, tomllib.TOMLDecodeError) as exc:
         print(f"cavein calibrate: {exc}", file=sys.stderr)
         return 2
-    calibration = calibrate(config, pathlib.Path(args.out), stresses, workers=args.workers)
+    calibration = calibrate(config, pathlib.Path(args.out), stresses, settings, workers=args.workers)
     path = write_json(pathlib.Path(args.out) / "calibration.json", calibration.as_dict())
     print(summary(calibration))
     print(f"wrote {path}")
@@ -92,4 +93,6 @@ def register(subparsers) -> None:
                    help="confining stresses in kPa, three or more (default 2 5 10)")
     p.add_argument("--workers", type=int, default=min(len(DEFAULT_STRESSES), os.cpu_count() or 1),
                    help="tests run at once, one process each (default: up to the number of cores)")
+    p.add_argument("--packings", type=int, default=1,
+                   help="packings (particle seeds) tested at every stress, all fitted together (default 1)")
     p.set_defaults(func=run)
