@@ -189,10 +189,12 @@ def test_single_test_writes_history(tmp_path):
 def test_cli_calibrates_soil_b(tmp_path, capsys):
     parser = calibrate_cli.argparse.ArgumentParser(prog="cavein")
     calibrate_cli.register(parser.add_subparsers(dest="command"))
-    args = parser.parse_args(["calibrate", str(EXAMPLES / "soil_B.toml"), "--out", str(tmp_path)])
+    # As the preset was calibrated (its header): two packings at each of 2, 5, 10 kPa.
+    args = parser.parse_args(["calibrate", str(EXAMPLES / "soil_B.toml"), "--out", str(tmp_path),
+                              "--packings", "2"])
     assert args.func(args) == 0
     record = json.loads((tmp_path / "calibration.json").read_text())
-    assert len(record["tests"]) == 3
+    assert len(record["tests"]) == 6
     # Soil B of the paper's Table 1, the model-test soil: within 15 % on both.
     assert record["fit"]["cohesion"] == pytest.approx(1810.0, rel=0.15)
     assert record["fit"]["friction_angle_deg"] == pytest.approx(35.56, rel=0.15)
