@@ -2,11 +2,12 @@
 
 Every coupling interval (the paper's 0.01 s, the fluid field held fixed within it):
 
-1. the plugin hands back the solid fraction of each flow cell (all ranks, summed);
+1. the engine hands back the solid fraction of each flow cell (all ranks, summed);
 2. porosity of each cell's soil part -> 3D porosity -> Kozeny-Carman conductivity;
 3. rank 0 solves the Darcy flow (the opening's cells at p = 0 once it is open) and the
    pore pressure is broadcast and handed to ``fix darcy/drag`` on every rank;
-4. LAMMPS advances the disks by one interval;
+4. the DEM engine (``config.engine``: LAMMPS or LIGGGHTS, :mod:`coupling.engines`)
+   advances the disks by one interval;
 5. disks that passed the opening into the tunnel are deleted and counted (the inrush);
    wall loads, monitoring layers, bonds and porosity are recorded, every row flushed.
 
@@ -22,11 +23,13 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 from coupling.cells import area_porosity, open_fraction
-from coupling.flow import GAMMA_W, build_tunnel_flow, harmonic_fill, solve_darcy
+from coupling.flow import build_tunnel_flow, harmonic_fill, solve_darcy
 from coupling.grid import CellGrid
 from coupling.output_atomic import write_json_atomic
 from coupling.permeability import SOILS, KozenyCarman, porosity_3d_from_area
 from coupling.run_config import RunConfig
+# Older callers (bench/bench_coupled.py) drive LAMMPS by hand with these two.
+from coupling.engines.lammps import leak_variables, open_wall  # noqa: F401
 
 STATE = "checkpoint.json"
 
@@ -108,45 +111,21 @@ def solve_flow(setup: FlowSetup, conductivity: np.ndarray, opened: bool, method:
     return field, harmonic_fill(values, known)
 
 
-def leak_variables(config: RunConfig, setup: FlowSetup, out: pathlib.Path) -> dict[str, object]:
-    from coupling.strata.bed import model_variables
-
-    g = setup.grid
-    steps = config.steps_per_interval
-    ring = config.strata.tunnel_geometry
-    return dict(model_variables(config.strata), dt=config.timestep,
-                grid=f"{g.x0} {g.y0} {g.dx} {g.dy} {g.nx} {g.ny}", gamma_w=GAMMA_W,
-                water_table=config.water_table,
-                # A disk counts as inrush once its centre is a smallest radius inside the ring.
-                inrush_r=ring.radius - 0.5 * config.strata.particles.d_min,
-                inrush_every=max(1, steps // 100),
-                dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
-                thermo_every=steps * config.coupling.snapshot_every)
-
-
-def open_wall(lmp, config: RunConfig) -> None:
-    x, y, r = config.strata.pocket
-    for name, value in (("pocket_x", x), ("pocket_y", y), ("pocket_r", r)):
-        lmp.command(f'variable {name} string "{value}"')
-    from coupling.decks import deck_folder
-
-    lmp.file(str(deck_folder() / "common" / "tunnel_wall_open.in"))
-
-
 def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
-                comm=None, resume: bool = False, progress: bool = True, stop_after: int | None = None):
+                comm=None, resume: bool = False, progress: bool = True, stop_after: int | None = None,
+                engine_options: dict | None = None):
     """Run the coupled leakage stage into ``out``; returns the final :class:`CouplingState`.
 
     ``comm`` is an mpi4py communicator (None: serial). ``resume`` continues from the last
     checkpoint in ``out``. ``stop_after`` ends the run after that many intervals (tests).
+    The DEM engine is ``config.engine``; ``engine_options`` go to its ``start`` (tests and
+    benchmarks of one engine's settings).
     """
-    from coupling.bonds import bond_counts
-    from coupling.decks import run_deck
+    from coupling.engines import open_engine
     from coupling.monitor import layer_settlement, pick_layers
-    from coupling.plugin import DarcyDragFix
     from coupling.run_outputs import RunOutputs
-    from coupling.strata.bed import build_bed, open_bed
-    from coupling.strata.sectors import sector_loads, wall_contacts
+    from coupling.strata.bed import build_bed
+    from coupling.strata.sectors import sector_loads
 
     rank = 0 if comm is None else comm.rank
     out = pathlib.Path(out)
@@ -164,34 +143,29 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             raise FileNotFoundError(f"--resume: no checkpoint in {out} ({STATE} missing)")
         saved = json.loads((out / STATE).read_text())
         start_file = out / saved.pop("restart")
+        saved_engine = saved.pop("engine", "lammps")
+        if saved_engine != config.engine:
+            raise ValueError(f"--resume: the checkpoint in {out} was written by engine {saved_engine!r}, "
+                             f"but the config asks for engine = {config.engine!r}")
         state = CouplingState(**saved)
 
-    lmp, library = open_bed(config.strata, bed, log=out / ("log.lammps" if not resume else "log.resume.lammps"),
-                            comm=comm, setup=False)
+    engine = open_engine(config.engine, config=config, setup=setup, bed=bed, out=out, start_file=start_file,
+                         resume=resume, opened=state.opened, comm=comm, **(engine_options or {}))
     outputs = None
     try:
-        variables = leak_variables(config, setup, out)
-        variables.update(bed=start_file, bed_format="restart", fresh="no" if resume else "yes")
-        run_deck(lmp, "strata_leak.in", variables)
-        if state.opened:
-            open_wall(lmp, config)
-        # One set-up step, so that the contact records exist before the first snapshot.
-        lmp.command("run 0 post no")
-        fix = DarcyDragFix.attach(lmp, library, "water")
-        layers = pick_layers(lmp, config.strata, comm)
+        layers = pick_layers(engine.monitor_view(), config.strata, comm)
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)
-        first_run = True
-        previous_mass = lmp.extract_compute("soil_mass", 0, 0)
+        previous_mass = engine.soil_mass()
         state.inrush_before = state.inrush_count
         while state.interval < total:
             if not state.opened and state.time >= config.strata.opening.open_time - 1e-12:
-                open_wall(lmp, config)
+                engine.open_wall()
                 state.opened = True
-            solid = fix.solid_fraction()
+            solid = engine.solid_fraction()
             porosity, conductivity = cell_fields(setup, solid)
             flow = None
             if rank == 0:
@@ -201,32 +175,30 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                 pressure = np.empty(setup.grid.shape)
             if comm is not None:
                 comm.Bcast(pressure, root=0)
-            fix.set_pressure(pressure)
+            engine.set_pressure(pressure)
             if state.interval % config.coupling.snapshot_every == 0:
                 # The state at the start of the interval: disks, the porosity measured on
                 # them, and the flow field they will feel during it.
-                _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank)
-            lmp.command(f"run {steps} {'pre yes' if first_run else 'pre no'} post no")
-            first_run = False
+                _snapshot(engine, outputs, state, porosity, conductivity, flow)
+            engine.advance(steps)
             state.interval += 1
             state.time = state.interval * steps * config.timestep
 
-            _check_speed(lmp, config, state)
-            # fix evaporate removed the inrush during the interval; the soil lost that mass.
+            _check_speed(engine, config, state)
+            # The engine removed the inrush during the interval; the soil lost that mass.
             # (Only when disks went: otherwise the difference is the rounding of a sum taken
             # in another atom order.)
-            soil_mass = lmp.extract_compute("soil_mass", 0, 0)
-            count = state.inrush_before + int(round(lmp.extract_fix("inrush", 0, 0)))
+            soil_mass = engine.soil_mass()
+            count = state.inrush_before + engine.removed_count()
             if count > state.inrush_count:
                 state.inrush_mass += previous_mass - soil_mass
             previous_mass = soil_mass
             state.inrush_count = count
 
-            loads = sector_loads(config.strata.tunnel_geometry, *wall_contacts(lmp))
-            settlement = layer_settlement(lmp, layers, comm)
-            counts = bond_counts(lmp)
-            drag = fix.total_drag()
-            outside = fix.atoms_outside()
+            loads = sector_loads(config.strata.tunnel_geometry, *engine.wall_contacts())
+            settlement = layer_settlement(engine.monitor_view(), layers, comm)
+            counts = engine.bond_counts()
+            drag_x, drag_y, outside = engine.drag_totals()
             if rank == 0:
                 soil = np.isfinite(porosity)
                 outputs.row(dict(
@@ -236,11 +208,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                     flow_rate_m3_s_per_m=flow.opening_flow_rate if state.opened else 0.0,
                     porosity_mean=float(np.nanmean(porosity)), porosity_max=float(np.nanmax(porosity[soil])),
                     bonds_intact=counts["intact"], bonds_broken=counts["broken"],
-                    drag_x_N_per_m=drag[0], drag_y_N_per_m=drag[1], atoms_outside_grid=outside,
+                    drag_x_N_per_m=drag_x, drag_y_N_per_m=drag_y, atoms_outside_grid=outside,
                     opened=int(state.opened)))
                 state.rows += 1
             if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
-                _checkpoint(lmp, out, state, rank, comm)
+                _checkpoint(engine, out, state, rank, comm)
             if rank == 0:
                 bar.update()
                 rate = bar.format_dict.get("rate") or 0.0
@@ -257,11 +229,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     finally:
         if outputs is not None:
             outputs.close()
-        lmp.close()
+        engine.close()
 
 
-def _check_speed(lmp, config: RunConfig, state: CouplingState) -> None:
-    speed = lmp.extract_compute("max_speed", 0, 0)
+def _check_speed(engine, config: RunConfig, state: CouplingState) -> None:
+    speed = engine.max_speed()
     if not math.isfinite(speed) or speed > config.coupling.max_speed:
         raise RunStopped(
             f"a disk moves at {speed:.3g} m/s at t = {state.time:.4g} s (limit coupling.max_speed_m_s = "
@@ -269,20 +241,11 @@ def _check_speed(lmp, config: RunConfig, state: CouplingState) -> None:
             "the outputs hold every interval before")
 
 
-def _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, rank) -> None:
-    from coupling.bonds import force_chains
-
-    chains = force_chains(lmp, library)
-    ids = lmp.numpy.extract_atom("id")[: lmp.extract_global("nlocal")]
-    xy = lmp.numpy.extract_atom("x")[: lmp.extract_global("nlocal"), :2]
-    if comm is not None and comm.size > 1:
-        gathered = comm.gather((chains, ids.copy(), xy.copy()), root=0)
-        if rank == 0:
-            chains = {k: np.concatenate([g[0][k] for g in gathered]) for k in chains}
-            ids = np.concatenate([g[1] for g in gathered])
-            xy = np.concatenate([g[2] for g in gathered])
-    if rank != 0:
+def _snapshot(engine, outputs, state, porosity, conductivity, flow) -> None:
+    network = engine.contacts()
+    if network is None:
         return
+    chains, ids, xy = network
     order = np.argsort(ids)
     position = {"x": xy[order, 0], "y": xy[order, 1]}
     i_at = np.searchsorted(ids[order], chains["i"])
@@ -295,16 +258,16 @@ def _snapshot(lmp, library, comm, outputs, state, porosity, conductivity, flow, 
                                                        head_m=head, pore_pressure_pa=pressure), contacts)
 
 
-def _checkpoint(lmp, out: pathlib.Path, state: CouplingState, rank: int, comm) -> None:
-    """A binary restart named by its interval, then the coupling state that points at it.
+def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm) -> None:
+    """A restart named by its interval, then the coupling state that points at it.
 
     The state file is replaced last, so a kill at any moment leaves a state file whose
     restart exists and matches it; older restarts are removed only after that.
     """
     name = f"checkpoint.{state.interval}.restart"
-    lmp.command(f"write_restart {out / name}")
+    engine.checkpoint(out / name)
     if rank == 0:
-        write_json_atomic(out / STATE, dict(asdict(state), restart=name))
+        write_json_atomic(out / STATE, dict(asdict(state), restart=name, engine=engine.name))
         for old in out.glob("checkpoint.*.restart"):
             if old.name != name:
                 old.unlink()

@@ -11,7 +11,8 @@ TOML layout (units in the key names; every key optional, unknown keys refused)::
     [strata.bonds]       enabled, tensile_strength_N, shear_strength_N, gap_tolerance
     [coupling]           interval_s, duration_s, cell_mm, soil, water_table_mm, flow_method,
                          snapshot_every, checkpoint_every (both in coupling intervals),
-                         timestep_s, max_speed_m_s
+                         timestep_s, max_speed_m_s, engine ("lammps" or "liggghts": the DEM code
+                         that runs the strata stage, see coupling/engines)
 """
 from __future__ import annotations
 
@@ -20,6 +21,7 @@ import pathlib
 import tomllib
 from dataclasses import dataclass, field
 
+from coupling.engines import ENGINES
 from coupling.permeability import SOILS
 from coupling.strata.bed import critical_timestep, stable_timestep
 from coupling.strata.config import StrataConfig, strata_from_toml
@@ -35,7 +37,8 @@ class CouplingSettings:
     measured conductivity the bed's initial porosity maps to (Kozeny-Carman is calibrated on
     the consolidated bed's measured area porosity, converted to 3D). ``water_table``: elevation (m; None: the strata top). ``snapshot_every`` and
     ``checkpoint_every``: in intervals. ``timestep``: None picks a fifth of sqrt(m_min/k).
-    ``max_speed``: a disk faster than this stops the run as unstable (m/s).
+    ``max_speed``: a disk faster than this stops the run as unstable (m/s). ``engine``: the
+    DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
     """
 
     interval: float = 0.01
@@ -48,6 +51,7 @@ class CouplingSettings:
     flow_method: str = "direct"
     timestep: float | None = None
     max_speed: float = 20.0
+    engine: str = "lammps"
 
     def __post_init__(self) -> None:
         checks = [
@@ -62,6 +66,7 @@ class CouplingSettings:
             ("coupling.flow_method", self.flow_method, self.flow_method in ("direct", "amg"),
              "'direct' or 'amg'"),
             ("coupling.max_speed_m_s", self.max_speed, self.max_speed > 0, "> 0 m/s"),
+            ("coupling.engine", self.engine, self.engine in ENGINES, " or ".join(repr(e) for e in ENGINES)),
         ]
         for name, value, ok, allowed in checks:
             if not ok:
@@ -93,6 +98,10 @@ class RunConfig:
                              "is not modelled")
 
     @property
+    def engine(self) -> str:
+        return self.coupling.engine
+
+    @property
     def timestep(self) -> float:
         return self.coupling.timestep or stable_timestep(self.strata)
 
@@ -115,7 +124,7 @@ COUPLING_KEYS = {
     "soil": ("soil", None),
     "water_table_mm": ("water_table", 1e-3), "snapshot_every": ("snapshot_every", None),
     "checkpoint_every": ("checkpoint_every", None), "flow_method": ("flow_method", None),
-    "timestep_s": ("timestep", 1.0), "max_speed_m_s": ("max_speed", 1.0),
+    "timestep_s": ("timestep", 1.0), "max_speed_m_s": ("max_speed", 1.0), "engine": ("engine", None),
 }
 
 

@@ -1,0 +1,75 @@
+"""DEM engines the coupled leakage run can drive: LAMMPS (with cavein's plugin) and LIGGGHTS.
+
+:mod:`coupling.leakage` runs one coupling loop and talks to the DEM only through the
+operations of :class:`Engine`; each engine module adapts one code to them. Every call is
+collective under MPI (the LAMMPS engine runs on every rank; LIGGGHTS is serial).
+SI units: m, s, kg, N (per metre of tunnel), Pa.
+"""
+from __future__ import annotations
+
+from typing import Protocol
+
+import numpy as np
+
+ENGINES = ("lammps", "liggghts")
+
+
+class Engine(Protocol):
+    """A DEM instance holding the bed, with the tunnel wall, drag, gravity and inrush set up."""
+
+    name: str
+
+    def open_wall(self) -> None:
+        """Replace the closed tunnel wall by the wall with the opening."""
+
+    def solid_fraction(self) -> np.ndarray:
+        """Disk area over cell area of every flow cell, shaped ``(ny, nx)``."""
+
+    def set_pressure(self, pressure: np.ndarray) -> None:
+        """The pore pressure (Pa, cell centres, ``(ny, nx)``) the disks feel from now on."""
+
+    def advance(self, steps: int) -> None:
+        """Run ``steps`` timesteps; disks that pass into the tunnel are removed on the way."""
+
+    def soil_mass(self) -> float:
+        """Mass of the disks still in the model (kg/m)."""
+
+    def removed_count(self) -> int:
+        """Disks removed into the tunnel since this engine instance started."""
+
+    def max_speed(self) -> float:
+        """Largest disk speed (m/s)."""
+
+    def wall_contacts(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Contact points (x, y) on the tunnel wall and the wall's force (fx, fy) on each disk."""
+
+    def monitor_view(self):
+        """An object :mod:`coupling.monitor` reads disk IDs and positions from."""
+
+    def bond_counts(self) -> dict[str, int]:
+        """Counts as :func:`coupling.bonds.bond_counts` (zeros where the engine has no bonds)."""
+
+    def drag_totals(self) -> tuple[float, float, int]:
+        """Total seepage force (N/m) at the last step and the disks outside the flow grid."""
+
+    def contacts(self) -> tuple[dict, np.ndarray, np.ndarray] | None:
+        """Force chains (``i, j, fn, fs, bonded``), disk IDs and positions; None on ranks > 0."""
+
+    def checkpoint(self, path) -> None:
+        """Write a restart file the same engine can resume from."""
+
+    def close(self) -> None:
+        """End the instance."""
+
+
+def open_engine(name: str, **arguments) -> Engine:
+    """Start engine ``name`` (one of :data:`ENGINES`); ``arguments`` go to its ``start``."""
+    if name == "lammps":
+        from coupling.engines.lammps import LammpsEngine
+
+        return LammpsEngine.start(**arguments)
+    if name == "liggghts":
+        from coupling.engines.liggghts import LiggghtsEngine
+
+        return LiggghtsEngine.start(**arguments)
+    raise ValueError(f"engine = {name!r} is not known: must be one of {', '.join(ENGINES)}")

@@ -1,0 +1,150 @@
+"""The LAMMPS engine: cavein's plugin (``fix darcy/drag``, linear contact bonds) on the PyPI wheel.
+
+The set-up is the deck ``lammps_inputs/strata_leak.in`` on the bed at rest; drag and
+porosity go through :class:`coupling.plugin.DarcyDragFix`, the inrush through ``fix
+evaporate``, wall loads through ``fix wall/gran/region ... contacts``. Runs on every MPI rank.
+"""
+from __future__ import annotations
+
+import pathlib
+from dataclasses import dataclass
+
+import numpy as np
+
+
+def leak_variables(config, setup, out: pathlib.Path) -> dict[str, object]:
+    """Variables of ``strata_leak.in`` for this run (``setup``: the run's flow set-up)."""
+    from coupling.flow import GAMMA_W
+    from coupling.strata.bed import model_variables
+
+    g = setup.grid
+    steps = config.steps_per_interval
+    ring = config.strata.tunnel_geometry
+    return dict(model_variables(config.strata), dt=config.timestep,
+                grid=f"{g.x0} {g.y0} {g.dx} {g.dy} {g.nx} {g.ny}", gamma_w=GAMMA_W,
+                water_table=config.water_table,
+                # A disk counts as inrush once its centre is a smallest radius inside the ring.
+                inrush_r=inrush_radius(config),
+                inrush_every=inrush_every(config),
+                dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
+                thermo_every=steps * config.coupling.snapshot_every)
+
+
+def inrush_radius(config) -> float:
+    """A disk counts as inrush once its centre is a smallest radius inside the ring (m)."""
+    return config.strata.tunnel_geometry.radius - 0.5 * config.strata.particles.d_min
+
+
+def inrush_every(config) -> int:
+    """Steps between two removals of the inrush: a hundred per coupling interval."""
+    return max(1, config.steps_per_interval // 100)
+
+
+def open_wall(lmp, config) -> None:
+    """Swap the closed tunnel wall for the one with the opening (``common/tunnel_wall_open.in``)."""
+    from coupling.decks import deck_folder
+
+    x, y, r = config.strata.pocket
+    for name, value in (("pocket_x", x), ("pocket_y", y), ("pocket_r", r)):
+        lmp.command(f'variable {name} string "{value}"')
+    lmp.file(str(deck_folder() / "common" / "tunnel_wall_open.in"))
+
+
+@dataclass
+class LammpsEngine:
+    """A LAMMPS instance running ``strata_leak.in`` (see :class:`coupling.engines.Engine`)."""
+
+    lmp: object
+    library: object
+    fix: object
+    config: object
+    comm: object = None
+    first_run: bool = True
+    name: str = "lammps"
+
+    @classmethod
+    def start(cls, *, config, setup, bed, out: pathlib.Path, start_file: pathlib.Path, resume: bool,
+              opened: bool = False, comm=None) -> "LammpsEngine":
+        from coupling.decks import run_deck
+        from coupling.plugin import DarcyDragFix
+        from coupling.strata.bed import open_bed
+
+        log = out / ("log.lammps" if not resume else "log.resume.lammps")
+        lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
+        try:
+            variables = leak_variables(config, setup, out)
+            variables.update(bed=start_file, bed_format="restart", fresh="no" if resume else "yes")
+            run_deck(lmp, "strata_leak.in", variables)
+            if opened:
+                open_wall(lmp, config)
+            # One set-up step, so that the contact records exist before the first snapshot.
+            lmp.command("run 0 post no")
+            fix = DarcyDragFix.attach(lmp, library, "water")
+        except Exception:
+            lmp.close()
+            raise
+        return cls(lmp=lmp, library=library, fix=fix, config=config, comm=comm)
+
+    def open_wall(self) -> None:
+        open_wall(self.lmp, self.config)
+
+    def solid_fraction(self) -> np.ndarray:
+        return self.fix.solid_fraction()
+
+    def set_pressure(self, pressure: np.ndarray) -> None:
+        self.fix.set_pressure(pressure)
+
+    def advance(self, steps: int) -> None:
+        self.lmp.command(f"run {steps} {'pre yes' if self.first_run else 'pre no'} post no")
+        self.first_run = False
+
+    def soil_mass(self) -> float:
+        return self.lmp.extract_compute("soil_mass", 0, 0)
+
+    def removed_count(self) -> int:
+        return int(round(self.lmp.extract_fix("inrush", 0, 0)))
+
+    def max_speed(self) -> float:
+        return self.lmp.extract_compute("max_speed", 0, 0)
+
+    def wall_contacts(self):
+        from coupling.strata.sectors import wall_contacts
+
+        return wall_contacts(self.lmp)
+
+    def monitor_view(self):
+        return self.lmp
+
+    def bond_counts(self) -> dict[str, int]:
+        from coupling.bonds import bond_counts
+
+        return bond_counts(self.lmp)
+
+    def drag_totals(self) -> tuple[float, float, int]:
+        fx, fy = self.fix.total_drag()
+        return fx, fy, self.fix.atoms_outside()
+
+    def contacts(self):
+        from coupling.bonds import force_chains
+
+        lmp = self.lmp
+        chains = force_chains(lmp, self.library)
+        n = lmp.extract_global("nlocal")
+        ids = lmp.numpy.extract_atom("id")[:n].copy()
+        xy = lmp.numpy.extract_atom("x")[:n, :2].copy()
+        comm = self.comm
+        if comm is not None and comm.size > 1:
+            gathered = comm.gather((chains, ids, xy), root=0)
+            if comm.rank != 0:
+                return None
+            chains = {k: np.concatenate([g[0][k] for g in gathered]) for k in chains}
+            ids = np.concatenate([g[1] for g in gathered])
+            xy = np.concatenate([g[2] for g in gathered])
+        return chains, ids, xy
+
+    def checkpoint(self, path) -> None:
+        self.lmp.command(f"write_restart {path}")
+
+    def close(self) -> None:
+        self.lmp.close()
+
