@@ -35,6 +35,7 @@ class Liggghts:
         lib.lammps_open_no_mpi.argtypes = [ctypes.c_int, ctypes.POINTER(ctypes.c_char_p),
                                            ctypes.POINTER(ctypes.c_void_p)]
         lib.lammps_close.argtypes = [ctypes.c_void_p]
+        lib.lammps_file.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
         lib.lammps_command.argtypes = [ctypes.c_void_p, ctypes.c_char_p]
         lib.lammps_command.restype = ctypes.c_char_p
         for name in ("lammps_extract_atom", "lammps_extract_global"):
@@ -52,6 +53,10 @@ class Liggghts:
 
     def command(self, line: str) -> None:
         self.lib.lammps_command(self.handle, line.encode())
+
+    def file(self, path: str) -> None:
+        """Run an input file (``include`` works only inside files, not as a single command)."""
+        self.lib.lammps_file(self.handle, path.encode())
 
     def nlocal(self) -> int:
         pointer = self.lib.lammps_extract_global(self.handle, b"nlocal")

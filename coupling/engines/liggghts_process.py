@@ -87,6 +87,10 @@ class LiggghtsProcess:
         kept = [line.strip() for line in lines if line.strip() and not line.strip().startswith("#")]
         self._call("commands", kept)
 
+    def file(self, path: pathlib.Path) -> None:
+        """Run an input file (LIGGGHTS's ``include`` works only inside one)."""
+        self._call("file", str(path))
+
     def atoms(self, *names: str) -> dict[str, np.ndarray]:
         """Copies of per-atom arrays (``x``, ``v``, ``radius``, ``rmass``, ``id``, ...)."""
         return self._call("atoms", names)

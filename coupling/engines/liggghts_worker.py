@@ -23,6 +23,7 @@ def serve(connection: Connection, engine: Liggghts) -> None:
 
     operations = {
         "commands": commands,
+        "file": engine.file,
         "atoms": lambda names: {name: engine.atom(name) for name in names},
         "set_fix_vector_atom": engine.set_fix_vector_atom,
         "fix_vector_atom": engine.fix_vector_atom,

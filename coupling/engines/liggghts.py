@@ -1,0 +1,306 @@
+"""The LIGGGHTS engine: the strata leakage stage on LIGGGHTS 3.8 (Debian), serial.
+
+LIGGGHTS starts from the same bed at rest as the LAMMPS engine (``at_rest.restart`` of
+:func:`coupling.strata.bed.build_bed`, read back through LAMMPS and written as a LIGGGHTS
+data file): the two engines then differ only in how they run the leak, which is what a
+comparison needs, and the bed stages (packing, bonding, rest) keep one implementation.
+So this engine also needs the LAMMPS wheel and cavein's plugin, for the bed.
+
+How the LAMMPS engine's pieces map (decks in ``lammps_inputs/liggghts/``):
+
+* contacts: LIGGGHTS's linear ``hooke/stiffness`` with the same kn, ks, friction, no
+  dashpot; PFC local damping as ``fix addforce`` of ``-damping |F| sign(v)`` (forces only:
+  LIGGGHTS cannot add torques, so spins are undamped).
+* drag: LIGGGHTS cannot load plugins. Python computes ``-V grad(p)`` for every disk
+  (:func:`coupling.engines.darcy_numpy.seepage_force`, the plugin's field) and writes it
+  into ``fix property/atom`` values that ``fix addforce`` applies. The values are
+  refreshed every ``drag_every`` steps (default: the inrush schedule, a hundredth of a
+  coupling interval), so within that chunk a disk carries the force of where it was at the
+  chunk's start. The LAMMPS plugin re-evaluates it at every step.
+* porosity: :func:`coupling.engines.darcy_numpy.solid_fraction`, the exact overlap.
+* inrush: no ``fix evaporate`` in LIGGGHTS; between chunks Python counts and weighs the
+  disks inside the inrush region and ``delete_atoms`` removes them.
+* tunnel wall: a ring mesh (:mod:`coupling.engines.ring_mesh`), swapped for the ring less
+  the opening arc; wall forces from ``store_force``, the contact point taken as the
+  disk centre's projection on the ring. There is no pocket behind the opening: disks
+  fall freely into the tunnel until they are removed.
+* bonds: none (LIGGGHTS public has no bonded-particle model). A config with
+  ``strata.bonds.enabled = true`` is refused; LIGGGHTS's sjkr cohesion (an attraction
+  only while disks touch, no tensile strength across a gap) is a different law and is
+  not offered as a stand-in.
+* checkpoints: the disks (ids, positions, velocities, spins, radii, densities) in an
+  ``.npz``; a resumed run restarts the contact history from zero.
+"""
+from __future__ import annotations
+
+import io
+import math
+import pathlib
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from coupling.bonds import COUNT_NAMES
+from coupling.engines.darcy_numpy import seepage_force, solid_fraction
+from coupling.engines.lammps import inrush_every, inrush_radius
+from coupling.engines.liggghts_process import LiggghtsProcess
+from coupling.engines.ring_mesh import write_ring_stl
+from coupling.grid import CellGrid
+
+ATOM_FIELDS = ("id", "x", "v", "omega", "radius", "rmass")
+
+
+def read_disks_from_restart(restart: pathlib.Path) -> dict[str, np.ndarray]:
+    """ids, positions, velocities, spins, radii and densities of a LAMMPS bed restart (serial)."""
+    import lammps
+
+    from coupling.plugin import load_plugin
+
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        load_plugin(lmp)
+        lmp.command(f"read_restart {restart}")
+        n = lmp.extract_global("nlocal")
+        disks = {name: np.array(lmp.numpy.extract_atom(name)[:n]) for name in ATOM_FIELDS}
+    finally:
+        lmp.close()
+    return disks
+
+
+def write_liggghts_data(path: pathlib.Path, disks: dict[str, np.ndarray], box: tuple[float, ...]) -> None:
+    """A LIGGGHTS ``atom_style granular`` data file (id type diameter density x y z; velocities)."""
+    xlo, xhi, ylo, yhi, zlo, zhi = box
+    r = disks["radius"]
+    density = disks["rmass"] / (math.pi * r * r)
+    order = np.argsort(disks["id"])
+    lines = ["cavein bed for LIGGGHTS", "", f"{len(r)} atoms", "2 atom types", "",
+             f"{xlo:.12g} {xhi:.12g} xlo xhi", f"{ylo:.12g} {yhi:.12g} ylo yhi", f"{zlo:.12g} {zhi:.12g} zlo zhi",
+             "", "Atoms", ""]
+    x, v, w = disks["x"], disks["v"], disks["omega"]
+    lines += [f"{disks['id'][k]} 1 {2 * r[k]:.17g} {density[k]:.17g} {x[k, 0]:.17g} {x[k, 1]:.17g} 0"
+              for k in order]
+    lines += ["", "Velocities", ""]
+    lines += [f"{disks['id'][k]} {v[k, 0]:.17g} {v[k, 1]:.17g} 0 0 0 {w[k, 2]:.17g}" for k in order]
+    pathlib.Path(path).write_text("\n".join(lines) + "\n")
+
+
+class AtomView:
+    """The two LAMMPS-Python calls :mod:`coupling.monitor` reads atoms with, answered from arrays."""
+
+    def __init__(self, ids: np.ndarray, x: np.ndarray):
+        self._arrays = {"id": ids, "x": x}
+        self.numpy = self
+
+    def extract_global(self, name: str):
+        if name != "nlocal":
+            raise KeyError(name)
+        return len(self._arrays["id"])
+
+    def extract_atom(self, name: str):
+        return self._arrays[name]
+
+
+@dataclass
+class LiggghtsEngine:
+    """A LIGGGHTS instance in a child process (see :class:`coupling.engines.Engine`)."""
+
+    process: LiggghtsProcess
+    config: object
+    grid: CellGrid
+    folder: pathlib.Path
+    chunk: int
+    drag_every: int
+    atoms: dict = field(default_factory=dict)
+    pressure: np.ndarray | None = None
+    step: int = 0
+    removed: int = 0
+    removed_before: int = 0
+    outside: int = 0
+    drag_total: tuple[float, float] = (0.0, 0.0)
+    run_before: bool = False
+    deleted: bool = False
+    name: str = "liggghts"
+
+    @classmethod
+    def start(cls, *, config, setup, bed, out: pathlib.Path, start_file: pathlib.Path, resume: bool,
+              opened: bool = False, comm=None, drag_every: int | None = None) -> "LiggghtsEngine":
+        if comm is not None and comm.size > 1:
+            raise ValueError(f"engine = 'liggghts' runs serially; the run was started on {comm.size} MPI ranks")
+        if resume:
+            saved = np.load(start_file)
+            disks = {name: saved[name] for name in ATOM_FIELDS}
+            first_step, removed = int(saved["step"]), int(saved["removed"])
+        else:
+            disks, first_step, removed = read_disks_from_restart(start_file), 0, 0
+        return cls.from_disks(config, setup.grid, out, disks, first_step=first_step, removed_before=removed,
+                              opened=opened, drag_every=drag_every, log_name="log.resume.liggghts" if resume else None)
+
+    @classmethod
+    def from_disks(cls, config, grid: CellGrid, out: pathlib.Path, disks: dict[str, np.ndarray], *,
+                   first_step: int = 0, removed_before: int = 0, opened: bool = False,
+                   drag_every: int | None = None, log_name: str | None = None) -> "LiggghtsEngine":
+        """The engine on the disks ``disks`` (arrays ``id, x, v, omega, radius, rmass``)."""
+        from coupling.decks import deck_folder
+
+        if config.strata.bonds.enabled:
+            raise ValueError("engine = 'liggghts' has no bonded-particle model: set strata.bonds.enabled = false "
+                             "(or use engine = 'lammps' for bonded soil)")
+        chunk = inrush_every(config)
+        drag_every = chunk if drag_every is None else int(drag_every)
+        if drag_every < 1 or (drag_every % chunk and chunk % drag_every):
+            raise ValueError(f"drag_every = {drag_every} steps must be >= 1 and divide or be a multiple of the "
+                             f"inrush schedule ({chunk} steps)")
+        folder = out / "liggghts"
+        folder.mkdir(parents=True, exist_ok=True)
+        variables = _deck_variables(config, out, folder, disks, first_step)
+        process = LiggghtsProcess(out / (log_name or "log.liggghts"))
+        try:
+            decks = deck_folder()
+            process.commands([f'variable {k} string "{v}"' for k, v in {"cavein_inputs": decks, **variables}.items()])
+            process.file(decks / "liggghts" / "strata_leak.in")
+            engine = cls(process=process, config=config, grid=grid, folder=folder, chunk=chunk,
+                         drag_every=drag_every, step=first_step, removed_before=removed_before)
+            if opened:
+                engine.open_wall()
+            engine._fetch()
+        except Exception:
+            process.close()
+            raise
+        return engine
+
+    # -- the coupling operations -------------------------------------------------------------
+
+    def open_wall(self) -> None:
+        path = write_ring_stl(self.folder / "ring_open.stl", self.config.strata.tunnel_geometry,
+                              _half_depth(self.config), gap_deg=self.config.strata.opening_deg)
+        self.process.commands([f'variable ring_open_stl string "{path}"'])
+        self.process.file(_deck("tunnel_wall_open.in"))
+        self.deleted = True  # a changed wall needs a set-up before the next run
+
+    def solid_fraction(self) -> np.ndarray:
+        a = self.atoms
+        return solid_fraction(self.grid, a["x"][:, 0], a["x"][:, 1], a["radius"])
+
+    def set_pressure(self, pressure: np.ndarray) -> None:
+        self.pressure = self.grid.require_shape("pressure", pressure).copy()
+        self._push_drag()
+
+    def advance(self, steps: int) -> None:
+        if self.pressure is None:
+            raise RuntimeError("set_pressure() must come before advance()")
+        done = 0
+        while done < steps:
+            n = min(self.drag_every, steps - done)
+            pre = "yes" if (not self.run_before or self.deleted) else "no"
+            self.process.commands([f"run {n} pre {pre} post no"])
+            self.run_before, self.deleted = True, False
+            done += n
+            self.step += n
+            self._fetch()
+            if done % self.chunk == 0 or done == steps:
+                self._remove_inrush()
+            self._push_drag()
+
+    def soil_mass(self) -> float:
+        return float(self.atoms["rmass"].sum())
+
+    def removed_count(self) -> int:
+        return self.removed
+
+    def max_speed(self) -> float:
+        v = self.atoms["v"]
+        return float(np.hypot(v[:, 0], v[:, 1]).max()) if len(v) else 0.0
+
+    def wall_contacts(self):
+        # No run since the last fetch: the fix's rows are in the order of self.atoms.
+        force = self.process.fix_array_atom("force_tunnel_wall", 3)
+        touching = np.any(force[:, :2] != 0.0, axis=1)
+        xy = self.atoms["x"][touching, :2]
+        ring = self.config.strata.tunnel_geometry
+        dx, dy = xy[:, 0] - ring.cx, xy[:, 1] - ring.cy
+        scale = ring.radius / np.maximum(np.hypot(dx, dy), 1e-30)
+        return ring.cx + dx * scale, ring.cy + dy * scale, force[touching, 0], force[touching, 1]
+
+    def monitor_view(self) -> AtomView:
+        return AtomView(self.atoms["id"], self.atoms["x"])
+
+    def bond_counts(self) -> dict[str, int]:
+        return dict.fromkeys(COUNT_NAMES, 0)
+
+    def drag_totals(self) -> tuple[float, float, int]:
+        return self.drag_total[0], self.drag_total[1], self.outside
+
+    def contacts(self):
+        empty = np.zeros(0)
+        chains = {"i": empty.astype(np.intc), "j": empty.astype(np.intc), "fn": empty, "fs": empty,
+                  "bonded": empty.astype(bool)}
+        return chains, self.atoms["id"], self.atoms["x"][:, :2]
+
+    def checkpoint(self, path) -> None:
+        buffer = io.BytesIO()
+        np.savez(buffer, **self.atoms, step=self.step, removed=self.removed_before + self.removed)
+        pathlib.Path(path).write_bytes(buffer.getvalue())
+
+    def close(self) -> None:
+        self.process.close()
+
+    # -- internals ------------------------------------------------------------------------------
+
+    def _fetch(self) -> None:
+        self.atoms = self.process.atoms(*ATOM_FIELDS)
+
+    def _push_drag(self) -> None:
+        a = self.atoms
+        fx, fy = seepage_force(self.grid, self.pressure, a["x"][:, 0], a["x"][:, 1], a["radius"])
+        self.process.set_fix_vector_atom("drag_x", fx)
+        self.process.set_fix_vector_atom("drag_y", fy)
+        inside = (fx != 0) | (fy != 0)
+        self.outside = int(_outside_grid(self.grid, a["x"]).sum())
+        self.drag_total = (float(fx[inside].sum()), float(fy[inside].sum()))
+
+    def _remove_inrush(self) -> None:
+        ring, r_in = self.config.strata.tunnel_geometry, inrush_radius(self.config)
+        x = self.atoms["x"]
+        inside = np.hypot(x[:, 0] - ring.cx, x[:, 1] - ring.cy) < r_in
+        if not inside.any():
+            return
+        self.process.commands(["delete_atoms region tunnel_inside"])
+        self.removed += int(inside.sum())
+        self.deleted = True
+        self._fetch()
+
+
+def _outside_grid(grid: CellGrid, x: np.ndarray) -> np.ndarray:
+    return ~((x[:, 0] >= grid.x0) & (x[:, 0] <= grid.x0 + grid.width)
+             & (x[:, 1] >= grid.y0) & (x[:, 1] <= grid.y0 + grid.height))
+
+
+def _deck(name: str) -> pathlib.Path:
+    from coupling.decks import deck_folder
+
+    return deck_folder() / "liggghts" / name
+
+
+def _half_depth(config) -> float:
+    """Half the z extent of the 2D box and of the wall meshes (m)."""
+    return config.strata.particles.d_max
+
+
+def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, first_step: int):
+    from coupling.strata.bed import model_variables
+
+    strata = config.strata
+    ring = strata.tunnel_geometry
+    half = _half_depth(config)
+    top = max(strata.domain.height, float((disks["x"][:, 1] + disks["radius"]).max()))
+    data = folder / "bed.data"
+    write_liggghts_data(data, disks, (0.0, strata.domain.width, 0.0, top, -half, half))
+    stl = write_ring_stl(folder / "ring.stl", ring, half)
+    steps = config.steps_per_interval
+    names = ("width", "kn", "ks", "friction", "wall_kn", "wall_ks", "wall_friction", "damping", "skin",
+             "tunnel_cx", "tunnel_cy")
+    model = model_variables(strata)
+    return dict({k: model[k] for k in names}, data=data, dt=config.timestep, ring_stl=stl,
+                inrush_r=inrush_radius(config), first_step=first_step,
+                dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
+                thermo_every=steps * config.coupling.snapshot_every)
