@@ -158,6 +158,9 @@ class LiggghtsEngine:
             decks = deck_folder()
             process.commands([f'variable {k} string "{v}"' for k, v in {"cavein_inputs": decks, **variables}.items()])
             process.file(decks / "liggghts" / "strata_leak.in")
+            # LIGGGHTS sets fix property/atom values to their defaults at its first set-up:
+            # that set-up must come before the driver writes the first drag.
+            process.commands(["run 0"])
             engine = cls(process=process, config=config, grid=grid, folder=folder, chunk=chunk,
                          drag_every=drag_every, step=first_step, removed_before=removed_before)
             if opened:

@@ -1,0 +1,189 @@
+"""The LIGGGHTS engine: drag, porosity, errors, and the same coupled run as on LAMMPS.
+
+The tests that run LIGGGHTS are skipped when libliggghts.so is not installed (Debian: apt-get install liggghts libliggghts-dev).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+from coupling.engines.liggghts_library import library_path
+
+needs_liggghts = pytest.mark.skipif(library_path() is None, reason="libliggghts.so not installed "
+                                    "(apt-get install -y liggghts libliggghts-dev)")
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+GAMMA_W = 9810.0
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    from coupling.run_config import load_run_config
+
+    return load_run_config(EXAMPLES / "tiny.toml")
+
+
+def with_coupling(config, **changes):
+    return dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, **changes))
+
+
+def with_strata(config, section, **changes):
+    strata = config.strata
+    return dataclasses.replace(config, strata=dataclasses.replace(
+        strata, **{section: dataclasses.replace(getattr(strata, section), **changes)}))
+
+
+def one_disk(x, y, radius, density):
+    return {"id": np.array([1]), "x": np.array([[x, y, 0.0]]), "v": np.zeros((1, 3)),
+            "omega": np.zeros((1, 3)), "radius": np.array([radius]),
+            "rmass": np.array([density * math.pi * radius ** 2])}
+
+
+@needs_liggghts
+def test_single_disk_drag_is_volume_times_gamma_w_times_gradient(tiny, tmp_path):
+    from coupling.engines.liggghts import LiggghtsEngine
+    from coupling.leakage import flow_setup
+
+    # No local damping, so the disk's horizontal motion is the drag's alone.
+    config = with_strata(tiny, "contacts", damping=0.0)
+    grid = flow_setup(config, 0.2).grid
+    gradient = 0.7                                 # hydraulic gradient i, towards -x
+    x, y = grid.centres()
+    pressure = GAMMA_W * (config.water_table - y) + GAMMA_W * gradient * x
+    radius, density = 0.002, config.strata.particles.density
+    engine = LiggghtsEngine.from_disks(config, grid, tmp_path, one_disk(0.03, 0.10, radius, density))
+    try:
+        engine.set_pressure(pressure)
+        steps = 2000
+        engine.advance(steps)
+        vx = engine.atoms["v"][0, 0]
+        drag_x, _, outside = engine.drag_totals()
+    finally:
+        engine.close()
+    force = -math.pi * radius ** 2 * GAMMA_W * gradient   # V gamma_w i per metre, down the gradient
+    mass = density * math.pi * radius ** 2
+    assert drag_x == pytest.approx(force, rel=1e-9)
+    assert outside == 0
+    assert vx == pytest.approx(force / mass * steps * config.timestep, rel=1e-6)
+
+
+def test_numpy_solid_fraction_matches_the_plugin():
+    import lammps
+
+    from coupling.engines.darcy_numpy import solid_fraction
+    from coupling.grid import CellGrid
+    from coupling.plugin import DarcyDragFix, load_plugin
+
+    rng = np.random.default_rng(7)
+    n = 300
+    x, y = rng.uniform(0.0, 0.1, n), rng.uniform(0.0, 0.08, n)
+    r = rng.uniform(0.001, 0.004, n)
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        library = load_plugin(lmp)
+        lmp.commands_string("units si\ndimension 2\natom_style sphere\nboundary f f p\n"
+                            "region box block -0.01 0.11 -0.01 0.09 -0.5 0.5\ncreate_box 1 box")
+        for k in range(n):
+            lmp.command(f"create_atoms 1 single {x[k]} {y[k]} 0.0")
+            lmp.command(f"set atom {k + 1} diameter {2 * r[k]}")
+        lmp.command("fix water all darcy/drag 0 0 0.01 0.01 10 8")
+        plugin = DarcyDragFix.attach(lmp, library, "water").solid_fraction()
+    finally:
+        lmp.close()
+    ours = solid_fraction(CellGrid(x0=0.0, y0=0.0, dx=0.01, dy=0.01, nx=10, ny=8), x, y, r)
+    np.testing.assert_allclose(ours, plugin, rtol=0, atol=1e-12)
+
+
+@needs_liggghts
+def test_a_liggghts_error_is_a_python_exception_and_the_log_stays(tmp_path):
+    from coupling.engines.liggghts_process import LiggghtsError, LiggghtsProcess
+
+    process = LiggghtsProcess(tmp_path / "log.liggghts")
+    try:
+        process.commands("units si\natom_style granular")
+        with pytest.raises(LiggghtsError, match="Invalid pair style"):
+            process.commands("pair_style no_such_style")
+        # The child is gone; later calls say so instead of hanging.
+        with pytest.raises(LiggghtsError):
+            process.ping()
+    finally:
+        process.close()
+    assert "ERROR" in (tmp_path / "log.liggghts").read_text()
+
+
+@needs_liggghts
+def test_liggghts_refuses_bonds_and_mpi_ranks(tiny, tmp_path):
+    from coupling.engines.liggghts import LiggghtsEngine
+    from coupling.leakage import flow_setup
+
+    bonded = with_strata(tiny, "bonds", enabled=True)
+    with pytest.raises(ValueError, match="strata.bonds.enabled"):
+        LiggghtsEngine.from_disks(bonded, flow_setup(tiny, 0.2).grid, tmp_path, one_disk(0.03, 0.1, 0.002, 2700))
+
+    class TwoRanks:
+        size = 2
+
+    with pytest.raises(ValueError, match="serially"):
+        LiggghtsEngine.start(config=tiny, setup=None, bed=None, out=tmp_path, start_file=None, resume=False,
+                             comm=TwoRanks())
+
+
+def run_both(config, bed_cache, tmp_path, intervals, **liggghts_options):
+    from coupling.leakage import run_leakage
+    from coupling.output import read_time_series
+
+    series = {}
+    for engine in ("lammps", "liggghts"):
+        out = tmp_path / engine
+        run_leakage(with_coupling(config, engine=engine), out, cache=bed_cache, progress=False,
+                    stop_after=intervals, engine_options=liggghts_options if engine == "liggghts" else None)
+        series[engine] = read_time_series(out / "series.h5")
+    return series["lammps"], series["liggghts"]
+
+
+@needs_liggghts
+def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
+    # The bed at rest behind a closed wall: the same disks, contact law, drag and wall on
+    # both engines; LIGGGHTS starts without the tangential contact history (lost in the
+    # hand-over), so the loads settle a little differently. Measured: crown within 13 %,
+    # ring total within 10 %, drag within 0.1 %.
+    closed = with_strata(tiny, "opening", open_time=10.0)
+    lammps_run, liggghts_run = run_both(closed, bed_cache, tmp_path, intervals=3)
+    crown_l, crown_g = lammps_run["sector_pressure_kpa"][:, 0], liggghts_run["sector_pressure_kpa"][:, 0]
+    assert crown_g.mean() == pytest.approx(crown_l.mean(), rel=0.2)
+    total_l = lammps_run["sector_pressure_kpa"].sum(axis=1).mean()
+    total_g = liggghts_run["sector_pressure_kpa"].sum(axis=1).mean()
+    assert total_g == pytest.approx(total_l, rel=0.15)
+    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"], rtol=2e-3)
+    assert np.all(liggghts_run["inrush_count"] == 0)
+
+
+@needs_liggghts
+@pytest.mark.long
+def test_open_leak_inrush_and_crown_load_agree_between_engines(tiny, bed_cache, tmp_path):
+    # The tiny example's leak over its 10 intervals. The engines' openings differ at their
+    # ends (LAMMPS: region union with a pocket; LIGGGHTS: mesh edges, on which disks lodge),
+    # and LIGGGHTS does not damp spins, so the agreement is loose: measured inrush
+    # 0.59 (LAMMPS) vs 0.23 kg/m (LIGGGHTS), crown load 0.46 vs 0.81 kPa on average.
+    lammps_run, liggghts_run = run_both(tiny, bed_cache, tmp_path, intervals=10)
+    inrush_l, inrush_g = lammps_run["inrush_mass_kg_per_m"][-1], liggghts_run["inrush_mass_kg_per_m"][-1]
+    assert inrush_l > 0 and inrush_g > 0
+    assert 1 / 4 < inrush_g / inrush_l < 4
+    crown_l = lammps_run["sector_pressure_kpa"][:, 0].mean()
+    crown_g = liggghts_run["sector_pressure_kpa"][:, 0].mean()
+    assert 1 / 2.5 < crown_g / crown_l < 2.5
+
+
+@pytest.mark.parametrize("name", ["coupling.engines.darcy_numpy", "coupling.engines.ring_mesh",
+                                  "coupling.engines.liggghts_process"])
+def test_engine_docstring_examples(name):
+    # tests/test_docstrings.py lists the other modules; these run here.
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
