@@ -71,10 +71,12 @@ def test_single_disk_drag_is_volume_times_gamma_w_times_gradient(tiny, tmp_path)
     assert vx == pytest.approx(force / mass * steps * config.timestep, rel=1e-6)
 
 
-def test_numpy_solid_fraction_matches_the_plugin():
+def test_numpy_solid_fraction_and_seepage_force_match_the_plugin():
+    # The LIGGGHTS engine's porosity and drag are numpy versions of fix darcy/drag's C++:
+    # the same disks and pressure grid must give the same numbers.
     import lammps
 
-    from coupling.engines.darcy_numpy import solid_fraction
+    from coupling.engines.darcy_numpy import seepage_force, solid_fraction
     from coupling.grid import CellGrid
     from coupling.plugin import DarcyDragFix, load_plugin
 
@@ -82,20 +84,30 @@ def test_numpy_solid_fraction_matches_the_plugin():
     n = 300
     x, y = rng.uniform(0.0, 0.1, n), rng.uniform(0.0, 0.08, n)
     r = rng.uniform(0.001, 0.004, n)
+    grid = CellGrid(x0=0.0, y0=0.0, dx=0.01, dy=0.01, nx=10, ny=8)
+    pressure = rng.uniform(0.0, 1000.0, grid.shape)
     lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
     try:
         library = load_plugin(lmp)
-        lmp.commands_string("units si\ndimension 2\natom_style sphere\nboundary f f p\n"
+        lmp.commands_string("units si\ndimension 2\natom_style sphere\nboundary f f p\natom_modify map array\n"
                             "region box block -0.01 0.11 -0.01 0.09 -0.5 0.5\ncreate_box 1 box")
         for k in range(n):
             lmp.command(f"create_atoms 1 single {x[k]} {y[k]} 0.0")
             lmp.command(f"set atom {k + 1} diameter {2 * r[k]}")
         lmp.command("fix water all darcy/drag 0 0 0.01 0.01 10 8")
-        plugin = DarcyDragFix.attach(lmp, library, "water").solid_fraction()
+        fix = DarcyDragFix.attach(lmp, library, "water")
+        plugin_solid = fix.solid_fraction()
+        fix.set_pressure(pressure)
+        lmp.command("run 0")
+        count = lmp.extract_global("nlocal")
+        order = np.argsort(lmp.numpy.extract_atom("id")[:count])
+        plugin_force = np.array(lmp.numpy.extract_atom("f")[:count, :2])[order]
     finally:
         lmp.close()
-    ours = solid_fraction(CellGrid(x0=0.0, y0=0.0, dx=0.01, dy=0.01, nx=10, ny=8), x, y, r)
-    np.testing.assert_allclose(ours, plugin, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(solid_fraction(grid, x, y, r), plugin_solid, rtol=0, atol=1e-12)
+    fx, fy = seepage_force(grid, pressure, x, y, r)
+    scale = np.abs(plugin_force).max()
+    np.testing.assert_allclose(np.column_stack([fx, fy]), plugin_force, rtol=0, atol=1e-12 * scale)
 
 
 @needs_liggghts

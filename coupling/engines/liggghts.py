@@ -15,8 +15,10 @@ How the LAMMPS engine's pieces map (decks in ``lammps_inputs/liggghts/``):
   (:func:`coupling.engines.darcy_numpy.seepage_force`, the plugin's field) and writes it
   into ``fix property/atom`` values that ``fix addforce`` applies. The values are
   refreshed every ``drag_every`` steps (default: the inrush schedule, a hundredth of a
-  coupling interval), so within that chunk a disk carries the force of where it was at the
-  chunk's start. The LAMMPS plugin re-evaluates it at every step.
+  coupling interval; and at every hand-over of a pressure field), so in between a disk
+  carries the force of where it was at the last refresh, and a new value acts half a step
+  late (the first half-step of a run reuses the forces of the last one). The LAMMPS
+  plugin re-evaluates the force at every step.
 * porosity: :func:`coupling.engines.darcy_numpy.solid_fraction`, the exact overlap.
 * inrush: no ``fix evaporate`` in LIGGGHTS; between chunks Python counts and weighs the
   disks inside the inrush region and ``delete_atoms`` removes them.
@@ -113,6 +115,7 @@ class LiggghtsEngine:
     atoms: dict = field(default_factory=dict)
     pressure: np.ndarray | None = None
     step: int = 0
+    since_drag: int = 0
     removed: int = 0
     removed_before: int = 0
     outside: int = 0
@@ -147,9 +150,8 @@ class LiggghtsEngine:
                              "(or use engine = 'lammps' for bonded soil)")
         chunk = inrush_every(config)
         drag_every = chunk if drag_every is None else int(drag_every)
-        if drag_every < 1 or (drag_every % chunk and chunk % drag_every):
-            raise ValueError(f"drag_every = {drag_every} steps must be >= 1 and divide or be a multiple of the "
-                             f"inrush schedule ({chunk} steps)")
+        if drag_every < 1:
+            raise ValueError(f"drag_every = {drag_every} steps is out of range: must be >= 1")
         folder = out / "liggghts"
         folder.mkdir(parents=True, exist_ok=True)
         variables = _deck_variables(config, out, folder, disks, first_step)
@@ -191,18 +193,21 @@ class LiggghtsEngine:
     def advance(self, steps: int) -> None:
         if self.pressure is None:
             raise RuntimeError("set_pressure() must come before advance()")
+        piece = min(self.chunk, self.drag_every)
         done = 0
         while done < steps:
-            n = min(self.drag_every, steps - done)
+            n = min(piece, steps - done)
             pre = "yes" if (not self.run_before or self.deleted) else "no"
             self.process.commands([f"run {n} pre {pre} post no"])
             self.run_before, self.deleted = True, False
             done += n
             self.step += n
+            self.since_drag += n
             self._fetch()
             if done % self.chunk == 0 or done == steps:
                 self._remove_inrush()
-            self._push_drag()
+            if self.since_drag >= self.drag_every:
+                self._push_drag()
 
     def soil_mass(self) -> float:
         return float(self.atoms["rmass"].sum())
@@ -253,6 +258,7 @@ class LiggghtsEngine:
         self.atoms = self.process.atoms(*ATOM_FIELDS)
 
     def _push_drag(self) -> None:
+        self.since_drag = 0
         a = self.atoms
         fx, fy = seepage_force(self.grid, self.pressure, a["x"][:, 0], a["x"][:, 1], a["radius"])
         self.process.set_fix_vector_atom("drag_x", fx)
