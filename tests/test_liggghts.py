@@ -199,3 +199,45 @@ def test_engine_docstring_examples(name):
 
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
+
+
+@needs_liggghts
+def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cache, tmp_path):
+    # The LIGGGHTS engine refreshes the drag every hundredth of an interval; in between, a
+    # disk carries the force of where it was. Measured on the tiny leak, three intervals
+    # after the opening: the held force is off by 6e-5 (RMS over disks, relative) after
+    # one refresh period, 6e-4 after ten, 0.26 after a whole interval. On the run's outcome
+    # (10 intervals, inrush mass): refresh every step 0.31 kg/m, every hundredth of an
+    # interval 0.23, once per interval 0.29, LAMMPS engine 0.59: the staleness is lost in
+    # the granular flow's scatter, the engines' differences are not.
+    from coupling.engines import open_engine
+    from coupling.engines.darcy_numpy import seepage_force
+    from coupling.leakage import cell_fields, flow_setup, solve_flow
+    from coupling.strata.bed import build_bed
+
+    bed = build_bed(tiny.strata, bed_cache)
+    setup = flow_setup(tiny, bed.porosity)
+    (tmp_path / "dumps").mkdir()
+    engine = open_engine("liggghts", config=tiny, setup=setup, bed=bed, out=tmp_path, start_file=bed.at_rest,
+                         resume=False)
+    errors = {}
+    try:
+        engine.open_wall()
+        for _ in range(3):
+            _, conductivity = cell_fields(setup, engine.solid_fraction())
+            _, pressure = solve_flow(setup, conductivity, True, "direct")
+            engine.set_pressure(pressure)
+            engine.advance(tiny.steps_per_interval)
+        for steps in (engine.drag_every, tiny.steps_per_interval):
+            engine.set_pressure(pressure)
+            held = np.column_stack([engine.process.fix_vector_atom("drag_x"), engine.process.fix_vector_atom("drag_y")])
+            engine.process.commands([f"run {steps} pre no post no"])
+            atoms = engine.process.atoms("x", "radius")
+            fresh = np.column_stack(seepage_force(setup.grid, pressure, atoms["x"][:, 0], atoms["x"][:, 1],
+                                                  atoms["radius"]))
+            assert held.shape == fresh.shape, "no disk may leave during the measurement"
+            errors[steps] = np.linalg.norm(held - fresh) / np.linalg.norm(fresh)
+    finally:
+        engine.close()
+    assert errors[engine.drag_every] < 1e-3
+    assert errors[tiny.steps_per_interval] > 10 * errors[engine.drag_every]
