@@ -161,8 +161,8 @@ def run_both(config, bed_cache, tmp_path, intervals, **liggghts_options):
 def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
     # The bed at rest behind a closed wall: the same disks, contact law, drag and wall on
     # both engines; LIGGGHTS starts without the tangential contact history (lost in the
-    # hand-over), so the loads settle a little differently. Measured: crown within 13 %,
-    # ring total within 10 %, drag within 0.1 %.
+    # hand-over), so the loads settle a little differently. Measured over 3 intervals:
+    # crown +13 %, ring total -7 %, drag equal to rounding.
     closed = with_strata(tiny, "opening", open_time=10.0)
     lammps_run, liggghts_run = run_both(closed, bed_cache, tmp_path, intervals=3)
     crown_l, crown_g = lammps_run["sector_pressure_kpa"][:, 0], liggghts_run["sector_pressure_kpa"][:, 0]
@@ -170,7 +170,7 @@ def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
     total_l = lammps_run["sector_pressure_kpa"].sum(axis=1).mean()
     total_g = liggghts_run["sector_pressure_kpa"].sum(axis=1).mean()
     assert total_g == pytest.approx(total_l, rel=0.15)
-    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"], rtol=2e-3)
+    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"], rtol=1e-6)
     assert np.all(liggghts_run["inrush_count"] == 0)
 
 
@@ -180,7 +180,8 @@ def test_open_leak_inrush_and_crown_load_agree_between_engines(tiny, bed_cache, 
     # The tiny example's leak over its 10 intervals. The engines' openings differ at their
     # ends (LAMMPS: region union with a pocket; LIGGGHTS: mesh edges, on which disks lodge),
     # and LIGGGHTS does not damp spins, so the agreement is loose: measured inrush
-    # 0.59 (LAMMPS) vs 0.23 kg/m (LIGGGHTS), crown load 0.46 vs 0.81 kPa on average.
+    # 0.59 (LAMMPS) vs 0.23 kg/m (LIGGGHTS; 0.29-0.31 with other drag refresh periods),
+    # crown load 0.46 vs 0.80 kPa on average over the run.
     lammps_run, liggghts_run = run_both(tiny, bed_cache, tmp_path, intervals=10)
     inrush_l, inrush_g = lammps_run["inrush_mass_kg_per_m"][-1], liggghts_run["inrush_mass_kg_per_m"][-1]
     assert inrush_l > 0 and inrush_g > 0
