@@ -66,7 +66,7 @@ def measure(args) -> dict:
 
     config = load_run_config(args.config)
     # Dumps and thermo only at the end of a long run: they are not what is measured.
-    config = dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, snapshot_every=10 ** 6))
+    config = dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, snapshot_every=10 ** 4))
     with tempfile.TemporaryDirectory() as folder:
         bed, engines = start_engines(config, args.cache, pathlib.Path(folder))
         lammps, liggghts = engines["lammps"], engines["liggghts"]
