@@ -1,0 +1,57 @@
+"""``make_figures``: the report's figures, one per figure 8-16 of the paper.
+
+Strata figures (8-13) come from the run folder and the key moments; ring figures (14-16)
+from the ring result, and are skipped (with a logged note) when there is none.
+"""
+from __future__ import annotations
+
+import logging
+import pathlib
+
+from coupling.moments import KeyMoment
+from coupling.report.loads import history_figure, polar_figure
+from coupling.report.monitoring import monitoring_figure
+from coupling.report.ring import analysed, collapse_figure, deformed_figure, forces_figure
+from coupling.report.run_data import RunData
+from coupling.report.strata import chains_figure, porosity_figure, strata_figure
+from coupling.report.style import Figure, save
+
+log = logging.getLogger(__name__)
+
+
+def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_config=None) -> list[Figure]:
+    """Draw figures 8-16 of the run in ``run_dir`` into ``out_dir``; returns them by number.
+
+    ``moments``: the key moments (at least one, rows of the run's series); ``ring``: a
+    :class:`structural.results.RingResult` over those moments, or None to skip figures
+    14-16; ``ring_config``: the ring's :class:`structural.config.RingConfig` (its radius and
+    joints; None: the default ring).
+    """
+    run = RunData.open(run_dir)
+    check_moments(moments, run)
+    drawers = [strata_figure, porosity_figure, chains_figure, monitoring_figure, history_figure, polar_figure]
+    figures = [save(draw(run, moments), out_dir) for draw in drawers]
+    if ring is None or not analysed(ring):
+        why = "no ring result" if ring is None else "the ring result has no analysed moment"
+        log.warning("report: %s: figures 14-16 (internal forces, collapse curve, deformed ring) skipped", why)
+        return figures
+    if ring_config is None:
+        from structural.config import RingConfig
+
+        ring_config = RingConfig()
+    joints = [float(a) for a in ring_config.layout.joints_deg]
+    figures += [save(forces_figure(ring, joints), out_dir), save(collapse_figure(ring), out_dir),
+                save(deformed_figure(ring, ring_config.geometry.centre_radius, joints), out_dir)]
+    return figures
+
+
+def check_moments(moments, run: RunData) -> None:
+    """Refuse an empty list, records that are not :class:`KeyMoment`, rows not in the series."""
+    if not moments:
+        raise ValueError("moments: at least one key moment is needed (the leak start)")
+    for moment in moments:
+        if not isinstance(moment, KeyMoment):
+            raise ValueError(f"moments: expected KeyMoment records, got {type(moment).__name__}")
+        if not 0 <= moment.row < run.series.rows:
+            raise ValueError(f"moment {moment.number}: row {moment.row} is not a row of "
+                             f"{run.folder / 'series.h5'} ({run.series.rows} rows)")
