@@ -46,6 +46,7 @@ class DynamicResult:
     history: np.ndarray
     completed: bool
     stopped: bool
+    velocity: np.ndarray | None = None
 
 
 def mass_matrix(model: RingModel):
@@ -66,8 +67,11 @@ def lowest_bending_frequency(model: RingModel) -> float:
 def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: LoadLevel,
               rise_time: float, duration: float, time_step: float, damping_ratio: float,
               alpha: float = -0.1, on_step: Callable | None = None,
-              measure: Callable | None = None) -> DynamicResult:
+              measure: Callable | None = None, velocity=None) -> DynamicResult:
     """Integrate from static equilibrium at ``base`` under the impact to ``target``.
+
+    ``velocity`` (full dofs, default at rest) continues a motion from an earlier call; the
+    result's ``velocity`` is the one at its end.
 
     ``measure(u)`` (default: zero) is recorded each step; ``on_step(u, ev, t)``
     may return True to stop (e.g. collapse).
@@ -77,7 +81,7 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
     C = 2 * damping_ratio * lowest_bending_frequency(model) * M
     lam_of = lambda t: min(t / rise_time, 1.0)
     q = _reduce(model, u)
-    v = np.zeros_like(q)
+    v = np.zeros_like(q) if velocity is None else _reduce(model, velocity)
     a = np.zeros_like(q)
     ev = model.evaluate(u, state, base, target, 0.0)
     r0 = ev.residual
@@ -90,7 +94,8 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
             # contact and crushing switches: retry the step in halves
             dt *= 0.5
             if dt < time_step / 64:
-                return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), False, False)
+                return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), False, False,
+                                     model.T @ v)
             continue
         q, v, a, ev = out
         r0, state = ev.residual, ev.state
@@ -99,9 +104,9 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
         times.append(t)
         hist.append(measure(u1) if measure else 0.0)
         if on_step is not None and on_step(u1, ev, t):
-            return DynamicResult(u1, state, ev, np.array(times), np.array(hist), False, True)
+            return DynamicResult(u1, state, ev, np.array(times), np.array(hist), False, True, model.T @ v)
         dt = min(2 * dt, time_step)
-    return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), True, False)
+    return DynamicResult(model.T @ q, state, ev, np.array(times), np.array(hist), True, False, model.T @ v)
 
 
 def _step(model, M, C, q, v, a, r0, state, base, target, lam1, dt, alpha, beta, gamma):

@@ -32,7 +32,7 @@ from structural.results import MomentRecord, RingResult, convergence, node_recor
 from structural.static import follow_path, newton
 
 
-class _Monitor:
+class CollapseMonitor:
     """Watches every converged step for hinges and collapse."""
 
     def __init__(self, model: RingModel, hinges: HingeLog) -> None:
@@ -76,7 +76,7 @@ def analyse(config: RingConfig, table: LoadTable, model: RingModel | None = None
                                         node_records(model, ev, u)))
             continue
         target = LoadLevel(load.pressure)
-        monitor = _Monitor(model, hinges)
+        monitor = CollapseMonitor(model, hinges)
         dynamic = load.moment in sc.dynamic_moments
         lam = 1.0
         if dynamic:
