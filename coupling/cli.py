@@ -47,6 +47,48 @@ def _strata(args: argparse.Namespace) -> int:
     return 0
 
 
+def _run(args: argparse.Namespace) -> int:
+    from mpi4py import MPI
+
+    from coupling.leakage import RunStopped
+    from coupling.study import run_study
+    from coupling.study_config import load_study_config
+
+    # Every section (strata, coupling, moments, ring, report) is checked before LAMMPS starts.
+    config = load_study_config(args.config)
+    comm = MPI.COMM_WORLD
+    try:
+        result = run_study(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
+                           progress=not args.quiet)
+    except RunStopped as stop:
+        if comm.rank == 0:
+            print(f"cavein run: stopped: {stop}; the outputs up to the last interval are in {args.out}; "
+                  f"'cavein report {args.config} --out {args.out}' analyses them", file=sys.stderr)
+        return 3
+    if result is not None:
+        _print_study(result)
+    return 0
+
+
+def _report(args: argparse.Namespace) -> int:
+    from coupling.study import postprocess
+    from coupling.study_config import load_study_config
+
+    _print_study(postprocess(load_study_config(args.config), args.out))
+    return 0
+
+
+def _print_study(result) -> None:
+    for m in result.moments:
+        print(f"moment {m.number} ({m.kind.replace('_', ' ')}): t = {m.time_s:.3f} s, crown load "
+              f"{m.crown_pressure_kpa:.2f} kPa")
+    if result.ring is not None:
+        state = (f"collapse at moment {result.ring.collapse_moment}" if result.ring.collapse_moment is not None
+                 else "the ring stands")
+        print(f"ring: {state}; hinges {result.ring.moments[-1].hinges}")
+    print(f"report: {result.report}; summary: {result.summary}")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="cavein",
@@ -67,6 +109,23 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--disks", type=int, default=900, help="number of disks (default 900, >= 50)")
     demo.add_argument("--quiet", action="store_true", help="no progress bar")
     demo.set_defaults(func=_demo)
+
+    run = commands.add_parser(
+        "run", help="the whole study: bed, coupled leakage run, key moments, ring, report "
+                    "(serial, or under mpiexec -n N)")
+    run.add_argument("config", type=pathlib.Path, help="study config (TOML), e.g. examples/quick.toml")
+    run.add_argument("--out", type=pathlib.Path, required=True, help="output folder (the run directory)")
+    run.add_argument("--cache", type=pathlib.Path, default=None,
+                     help="folder of reusable consolidated beds (default OUT/beds)")
+    run.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
+    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    run.set_defaults(func=_run)
+
+    report = commands.add_parser(
+        "report", help="redo key moments, ring and report from the files of a run directory")
+    report.add_argument("config", type=pathlib.Path, help="study config (TOML) of the run")
+    report.add_argument("--out", type=pathlib.Path, required=True, help="the run directory")
+    report.set_defaults(func=_report)
 
     strata = commands.add_parser(
         "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")

@@ -51,7 +51,7 @@ class RunOutputs:
     def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None):
         folder = pathlib.Path(folder)
         metadata = {"config": json.loads(json.dumps(asdict(config), default=str)),
-                    "layer_heights_m": list(layer_heights), "software": _versions()}
+                    "layer_heights_m": list(layer_heights), "software": software_versions()}
         path = folder / "series.h5"
         if resume_rows is None:
             series = TimeSeriesWriter.create(path, series_columns(len(layer_heights)), metadata)
@@ -89,7 +89,7 @@ def _vtk_entries(folder: pathlib.Path) -> list[tuple[float, str]]:
     return [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd.read_text())]
 
 
-def _versions() -> dict[str, str]:
+def software_versions() -> dict[str, str]:
     import importlib.metadata as md
 
     names = ("cavein", "lammps", "mpi4py", "numpy", "scipy", "scikit-fem", "h5py")

@@ -1,0 +1,131 @@
+"""``cavein run``: the paper's whole study, from the bed to the report, in one run directory.
+
+Data flows one way: config -> strata (the coupled leakage run, every rank) -> loads (key
+moments in the sector history) -> ring (scikit-fem, rank 0) -> report (rank 0)::
+
+    DIR/series.h5, snapshots/, dumps/, vtk/   the leakage run (coupling.leakage)
+    DIR/ring/loads.csv, ring/ring.json         the sector loads at the key moments, the ring
+    DIR/ring/history.json                      the ring through the whole history (optional)
+    DIR/figures/fig08_*.png|svg ... fig16_*    one figure per figure of the paper
+    DIR/summary.json, DIR/report.md            the numbers, and a page that shows them
+
+The post-processing reads only the files of the run directory, so :func:`postprocess` can be
+rerun on a finished (or killed) run with other moment settings.
+"""
+from __future__ import annotations
+
+import csv
+import pathlib
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from coupling.moments import KeyMoment, find_key_moments
+from coupling.output_series import TimeSeries, read_time_series
+from coupling.strata.sectors import SECTORS
+from coupling.study_config import StudyConfig
+from structural.loads import SECTOR_ANGLES, LoadTable
+from structural.results import RingResult
+
+
+@dataclass(frozen=True)
+class StudyResult:
+    """Where a finished study put its results, and its headline numbers."""
+
+    folder: pathlib.Path
+    moments: list[KeyMoment]
+    ring: RingResult | None
+    summary: pathlib.Path
+    report: pathlib.Path
+    figures: list
+
+
+def moment_rows(series: TimeSeries, moments: list[KeyMoment]) -> list[int]:
+    """Index of the series row nearest in time to each moment."""
+    times = np.asarray(series["time_s"], dtype=float)
+    return [int(np.argmin(np.abs(times - m.time_s))) for m in moments]
+
+
+def moment_loads(series: TimeSeries, moments: list[KeyMoment]) -> LoadTable:
+    """The 12 sector pressures (kPa in the series, Pa in the table) at each key moment.
+
+    Sectors are centred at 0, 30, ..., 330 degrees from the crown clockwise in both the
+    strata model and the ring, so a row maps onto the ring's load angles one to one.
+    """
+    if len(SECTORS) != len(SECTOR_ANGLES):
+        raise ValueError("strata sectors and ring load angles differ")
+    pressures = np.asarray(series["sector_pressure_kpa"], dtype=float)
+    rows = [(m.number, float(angle), float(pressures[row, k]))
+            for m, row in zip(moments, moment_rows(series, moments))
+            for k, angle in enumerate(SECTOR_ANGLES)]
+    return LoadTable.from_rows(rows, source="key moments of the sector-load history")
+
+
+def write_loads_csv(table: LoadTable, path: pathlib.Path) -> pathlib.Path:
+    """The table in the ``cavein ring`` input format, so the ring can be rerun alone."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with path.open("w", newline="") as fh:
+        fh.write("# sector pressures at the key moments of a cavein run (kPa, inward positive)\n")
+        writer = csv.writer(fh)
+        writer.writerow(["moment", "angle_deg", "pressure_kPa"])
+        for state in table.states:
+            for angle, p in zip(SECTOR_ANGLES, state.pressure):
+                writer.writerow([state.moment, f"{angle:g}", repr(float(p) / 1e3)])
+    return path
+
+
+def run_study(config: StudyConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
+              comm=None, resume: bool = False, progress: bool = True) -> StudyResult | None:
+    """Run the whole study; returns the result on rank 0 and None on the other ranks."""
+    from coupling.leakage import run_leakage
+
+    out = pathlib.Path(out)
+    started = time.perf_counter()
+    run_leakage(config.run, out, cache=cache, comm=comm, resume=resume, progress=progress)
+    if comm is not None and comm.rank != 0:
+        return None
+    return postprocess(config, out, strata_seconds=time.perf_counter() - started)
+
+
+def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float | None = None) -> StudyResult:
+    """Key moments, ring, figures and summary from the files of a run directory."""
+    from coupling.report import make_animation, make_figures
+    from coupling.summary import build_summary, write_report_page, write_summary
+    from structural.history import run_history
+    from structural.sequence import analyse
+
+    out = pathlib.Path(out)
+    series = read_time_series(out / "series.h5")
+    if series.rows < 2:
+        raise ValueError(f"{out / 'series.h5'} holds {series.rows} coupling interval(s): nothing to analyse")
+    timings = {"strata_s": strata_seconds}
+    moments = find_key_moments(series["time_s"], series["sector_pressure_kpa"],
+                               config.run.strata.opening.open_time, config.moments)
+
+    started = time.perf_counter()
+    ring = None
+    if moments:
+        table = moment_loads(series, moments)
+        write_loads_csv(table, out / "ring" / "loads.csv")
+        ring = analyse(config.ring, table)
+        ring.write_json(out / "ring" / "ring.json")
+    history = None
+    if config.report.ring_history:
+        history = run_history(config.ring, series["time_s"][:: config.report.history_stride],
+                              1e3 * np.asarray(series["sector_pressure_kpa"])[:: config.report.history_stride])
+        history.write_json(out / "ring" / "history.json")
+    timings["ring_s"] = time.perf_counter() - started
+
+    started = time.perf_counter()
+    figures = make_figures(out, moments, ring, out / "figures")
+    animation = None
+    if config.report.animation:
+        animation = make_animation(out, out / "figures" / "erosion.gif")
+    timings["report_s"] = time.perf_counter() - started
+
+    summary = build_summary(config, series, moments, moment_rows(series, moments), ring, history,
+                            figures, animation, timings)
+    summary_path = write_summary(summary, out / "summary.json")
+    report = write_report_page(summary, figures, animation, out / "report.md")
+    return StudyResult(out, moments, ring, summary_path, report, figures)

@@ -1,0 +1,121 @@
+"""The config of a whole study (``cavein run``): strata, coupling, key moments, ring, report.
+
+One TOML file, every section optional, unknown sections and keys refused with their name::
+
+    [strata.*], [coupling]   the leakage run (see :mod:`coupling.run_config`)
+    [moments]                key-moment detection (see :mod:`coupling.moments`)
+    [ring]                   config_file = "ring.toml" (relative to this file), and/or the ring's
+                             own sections inline as [ring.geometry], [ring.joints], ...
+                             (see :mod:`structural.tomlconfig`); default: the paper's 1:50 ring
+    [report]                 animation, ring_history, history_stride
+
+Everything is read and checked here, before any LAMMPS work starts.
+
+Examples
+--------
+>>> study = study_config_from_toml({"report": {"animation": False}})
+>>> study.report.animation, study.ring.geometry.similarity_ratio
+(False, 50.0)
+>>> study_config_from_toml({"report": {"frames": 3}})
+Traceback (most recent call last):
+...
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, ring_history, history_stride
+"""
+from __future__ import annotations
+
+import pathlib
+import tomllib
+from dataclasses import dataclass, field
+from typing import Any
+
+from coupling.moments import MomentSettings, moment_settings_from_toml
+from coupling.run_config import RunConfig, run_config_from_toml
+from coupling.tomlio import read_section
+from structural.config import RingConfig
+from structural.tomlconfig import parse_config
+
+
+@dataclass(frozen=True)
+class ReportSettings:
+    """What the report holds beyond the figures of the paper.
+
+    ``animation``: a GIF of the erosion from the dumps. ``ring_history``: also drive the ring
+    through the whole sector-load history in time with the dynamic solver (every
+    ``history_stride``-th coupling interval), which the paper could not do.
+    """
+
+    animation: bool = True
+    ring_history: bool = False
+    history_stride: int = 5
+
+    def __post_init__(self) -> None:
+        for name in ("animation", "ring_history"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"report.{name} = {getattr(self, name)!r} must be true or false")
+        if not (isinstance(self.history_stride, int) and not isinstance(self.history_stride, bool)
+                and self.history_stride >= 1):
+            raise ValueError(f"report.history_stride = {self.history_stride!r} is out of range: "
+                             "must be a whole number >= 1 (coupling intervals)")
+
+
+REPORT_KEYS = {"animation": ("animation", None), "ring_history": ("ring_history", None),
+               "history_stride": ("history_stride", None)}
+
+
+@dataclass(frozen=True)
+class StudyConfig:
+    """A checked study: the leakage run and what is made of it afterwards."""
+
+    run: RunConfig = field(default_factory=RunConfig)
+    moments: MomentSettings = field(default_factory=MomentSettings)
+    ring: RingConfig = field(default_factory=RingConfig)
+    report: ReportSettings = field(default_factory=ReportSettings)
+    document: dict = field(default_factory=dict, repr=False)
+    """The TOML document as read, recorded in the summary."""
+
+
+def _ring_from_toml(table: dict | None, base: pathlib.Path | None) -> RingConfig:
+    table = dict(table or {})
+    document: dict[str, Any] = {}
+    name = table.pop("config_file", None)
+    if name is not None:
+        if not isinstance(name, str):
+            raise ValueError(f"ring.config_file = {name!r} must be a path (string)")
+        path = pathlib.Path(name)
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        if not path.is_file():
+            raise FileNotFoundError(f"ring.config_file: {path} does not exist")
+        document = tomllib.loads(path.read_text())
+    for section, values in table.items():
+        if not isinstance(values, dict):
+            raise ValueError(f"ring.{section} must be a table ([ring.{section}]) or config_file")
+        document[section] = {**document.get(section, {}), **values}
+    try:
+        return parse_config(document)
+    except ValueError as error:
+        raise ValueError(f"[ring]: {error}") from None
+
+
+def study_config_from_toml(document: dict, base: pathlib.Path | None = None) -> StudyConfig:
+    """The study described by a parsed TOML document; ``base`` resolves relative file names."""
+    run = run_config_from_toml(document)
+    return StudyConfig(run=run, moments=moment_settings_from_toml(document.get("moments")),
+                       ring=_ring_from_toml(document.get("ring"), base),
+                       report=read_section(ReportSettings, document.get("report"), "report", REPORT_KEYS),
+                       document=document)
+
+
+def load_study_config(path: pathlib.Path) -> StudyConfig:
+    """Read and check a study config file; errors name the file and the key."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"config file {path} does not exist")
+    try:
+        document = tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{path}: not valid TOML: {error}") from error
+    try:
+        return study_config_from_toml(document, base=path.parent)
+    except (ValueError, FileNotFoundError) as error:
+        raise type(error)(f"{path}: {error}") from error

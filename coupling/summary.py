@@ -1,0 +1,157 @@
+"""``summary.json`` and ``report.md`` of a study: the numbers a tunnel engineer reads first.
+
+Units are in the key names (s, kPa, mm, kg/m); convergence is given at model scale and at
+prototype scale (times the ring's similarity ratio, 50 in the paper). The paper's own values
+(its section 4.2) are recorded next to ours under ``paper``, so that a reader sees at once
+how close a run comes.
+
+Examples
+--------
+>>> hinge_order([{"moment": 4, "hinges": [12.0, 168.0]}, {"moment": 5, "hinges": [12.0, 168.0, 80.0]}])
+[{'angle_deg': 12.0, 'moment': 4}, {'angle_deg': 168.0, 'moment': 4}, {'angle_deg': 80.0, 'moment': 5}]
+"""
+from __future__ import annotations
+
+import pathlib
+from dataclasses import asdict
+
+import numpy as np
+
+from coupling.output_atomic import write_json_atomic
+from coupling.run_outputs import software_versions
+
+FORMAT, FORMAT_VERSION = "cavein summary", 1
+
+PAPER = {
+    "source": "Numerical Simulation on the Leakage-Induced Collapse of Segmental Tunnels (2024), section 4",
+    "impacts_seen": 3,
+    "third_impact_kpa": 18.68,
+    "convergence_prototype_mm": {"1": 1.14, "2": 20.53, "3": 3.92, "5": 242.82},
+    "hinges_in_order_deg": [[12, 168], [80, 304]],
+    "hinges_formed_at_moment": [4, 5],
+    "collapse_moment": 5,
+}
+
+
+def hinge_order(moments: list[dict]) -> list[dict]:
+    """Plastic hinges in the order they formed, each with the moment that formed it."""
+    seen, order = set(), []
+    for record in moments:
+        for angle in record["hinges"]:
+            if angle not in seen:
+                seen.add(angle)
+                order.append({"angle_deg": float(angle), "moment": int(record["moment"])})
+    return order
+
+
+def _finite(values) -> list:
+    return [None if not np.isfinite(v) else float(v) for v in np.asarray(values, dtype=float).ravel()]
+
+
+def build_summary(config, series, moments, rows, ring, history, figures, animation, timings) -> dict:
+    """Everything ``summary.json`` holds, as plain JSON values."""
+    pressures = np.asarray(series["sector_pressure_kpa"], dtype=float)
+    ring_records = {m["moment"]: m for m in ring.to_dict()["moments"]} if ring is not None else {}
+    key_moments = []
+    for moment, row in zip(moments, rows):
+        entry = {"number": moment.number, "kind": moment.kind, "time_s": float(moment.time_s),
+                 "crown_pressure_kpa": float(moment.crown_pressure_kpa),
+                 "sector_angles_deg": list(range(0, 360, 30)),
+                 "sector_pressure_kpa": _finite(pressures[row])}
+        record = ring_records.get(moment.number)
+        if record is not None:
+            entry.update(convergence_mm=record["convergence_mm"],
+                         convergence_prototype_mm=record["convergence_prototype_mm"],
+                         hinges_deg=record["hinges"], ring_collapsed=record["collapsed"],
+                         ring_analysed=record["analysed"])
+        key_moments.append(entry)
+    ring_part = None
+    if ring is not None:
+        records = ring.to_dict()["moments"]
+        last = [r for r in records if r["analysed"]][-1] if any(r["analysed"] for r in records) else None
+        ring_part = {"collapse_moment": ring.collapse_moment,
+                     "collapse_reason": last["collapse_reason"] if last and ring.collapse_moment else "",
+                     "hinges_in_order": hinge_order(records),
+                     "similarity_ratio": config.ring.geometry.similarity_ratio}
+    strata = config.run.strata
+    return {
+        "format": FORMAT, "format_version": FORMAT_VERSION,
+        "run": {"intervals": int(series.rows), "end_time_s": float(series["time_s"][-1]),
+                "coupling_interval_s": config.run.coupling.interval,
+                "timestep_s": config.run.timestep, "particle_size_check_res": strata.res,
+                "opening_deg": list(strata.opening_deg), "opened_at_s": strata.opening.open_time},
+        "key_moments": key_moments,
+        "impacts_kpa": [float(m.crown_pressure_kpa) for m in moments if m.kind == "impact"],
+        "inrush": {"time_s": _finite(series["time_s"]),
+                   "mass_kg_per_m": _finite(series["inrush_mass_kg_per_m"]),
+                   "final_mass_kg_per_m": float(series["inrush_mass_kg_per_m"][-1])},
+        "ring": ring_part,
+        "ring_history": asdict(history) if history is not None else None,
+        "paper": PAPER,
+        "figures": [{"number": f.number, "title": f.title, "png": f.png.name, "vector": f.vector.name}
+                    for f in figures],
+        "animation": animation.name if animation is not None else None,
+        "timings_s": timings,
+        "config": config.document,
+        "versions": software_versions(),
+    }
+
+
+def write_summary(summary: dict, path: pathlib.Path) -> pathlib.Path:
+    path = pathlib.Path(path)
+    write_json_atomic(path, summary)
+    return path
+
+
+def _moment_table(summary: dict) -> list[str]:
+    lines = ["| moment | kind | time (s) | crown load (kPa) | convergence model / prototype (mm) | plastic hinges (deg) |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for m in summary["key_moments"]:
+        conv = (f"{m['convergence_mm']:.3f} / {m['convergence_prototype_mm']:.1f}"
+                if "convergence_mm" in m else "not analysed")
+        if m.get("ring_analysed") is False:
+            conv = "after collapse"
+        hinges = ", ".join(f"{h:g}" for h in m.get("hinges_deg", [])) or "none"
+        lines.append(f"| {m['number']} | {m['kind'].replace('_', ' ')} | {m['time_s']:.3f} | "
+                     f"{m['crown_pressure_kpa']:.2f} | {conv} | {hinges} |")
+    return lines
+
+
+def write_report_page(summary: dict, figures, animation, path: pathlib.Path) -> pathlib.Path:
+    """A markdown page with the figures and the numbers, next to the paper's."""
+    run, ring, paper = summary["run"], summary["ring"], summary["paper"]
+    impacts = ", ".join(f"{v:.2f}" for v in summary["impacts_kpa"]) or "none found"
+    lines = [
+        "# cavein report", "",
+        f"Coupled leakage run of {run['intervals']} coupling intervals ({run['end_time_s']:.3g} s simulated, "
+        f"interval {run['coupling_interval_s']:g} s, timestep {run['timestep_s']:.3g} s, RES "
+        f"{run['particle_size_check_res']:.3g}); opening {run['opening_deg'][0]:.0f}-{run['opening_deg'][1]:.0f} "
+        f"deg from the crown at t = {run['opened_at_s']:g} s. Inrush at the end: "
+        f"{summary['inrush']['final_mass_kg_per_m']:.4g} kg per metre of tunnel.", "",
+        "## Key moments and the ring", "", *_moment_table(summary), "",
+        f"Impact peaks of the crown load (kPa): {impacts} (paper: {paper['impacts_seen']} impacts, the third "
+        f"{paper['third_impact_kpa']} kPa).", "",
+    ]
+    if ring is not None:
+        order = ", ".join(f"{h['angle_deg']:g} deg (moment {h['moment']})" for h in ring["hinges_in_order"]) or "none"
+        collapse = (f"moment {ring['collapse_moment']} ({ring['collapse_reason']})"
+                    if ring["collapse_moment"] is not None else "none: the ring stands")
+        lines += [f"Plastic hinges in order of formation: {order}. Collapse: {collapse}.", "",
+                  "Paper: hinges at 12 and 168 deg (moment 4), then 80 and 304 deg (moment 5), collapse at "
+                  "moment 5 with 242.82 mm prototype convergence; convergence 1.14, 20.53 and 3.92 mm "
+                  "(prototype) at moments 1 to 3.", ""]
+    else:
+        lines += ["No key moment was found, so the ring was not analysed.", ""]
+    lines += ["## Figures", ""]
+    for figure in figures:
+        lines += [f"### Figure {figure.number}: {figure.title}", "",
+                  f"![{figure.title}](figures/{figure.png.name})", ""]
+    if animation is not None:
+        lines += ["### Erosion", "", f"![erosion](figures/{animation.name})", ""]
+    versions = ", ".join(f"{k} {v}" for k, v in summary["versions"].items())
+    lines += ["## Software", "", versions, ""]
+    path = pathlib.Path(path)
+    tmp = path.with_name("." + path.name + ".tmp")
+    tmp.write_text("\n".join(lines))
+    tmp.replace(path)
+    return path
