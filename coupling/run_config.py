@@ -20,6 +20,7 @@ import pathlib
 import tomllib
 from dataclasses import dataclass, field
 
+from coupling.grid import CellGrid
 from coupling.permeability import SOILS
 from coupling.strata.bed import critical_timestep, stable_timestep
 from coupling.strata.config import StrataConfig, strata_from_toml
@@ -87,6 +88,15 @@ class RunConfig:
         if self.timestep > self.coupling.interval:
             raise ValueError(f"coupling.interval_s = {self.coupling.interval} s is shorter than one "
                              f"timestep ({self.timestep:.3g} s)")
+        box = self.strata.domain
+        top = CellGrid.covering(0.0, box.width, 0.0, box.height, self.coupling.cell)
+        top = top.y0 + top.height
+        if self.water_table < top - 1e-12:
+            raise ValueError(
+                f"coupling.water_table_mm = {self.water_table * 1e3:g} mm is below the top of the flow grid "
+                f"({top * 1e3:g} mm: strata.domain.height_mm = {box.height * 1e3:g} rounded up to whole "
+                f"cells of coupling.cell_mm = {self.coupling.cell * 1e3:g}); pick a cell size that divides "
+                "the height, or set coupling.water_table_mm at or above the grid top")
         if self.water_table < self.strata.domain.height - 1e-12:
             raise ValueError(f"coupling.water_table_mm = {self.water_table * 1e3:g} mm is below the strata "
                              f"top ({self.strata.domain.height * 1e3:g} mm): a free surface inside the soil "
