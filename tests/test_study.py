@@ -1,0 +1,105 @@
+"""``cavein run`` end to end on the tiny preset, ``cavein report`` on its run directory, and
+study configs that are refused before any LAMMPS work starts."""
+from __future__ import annotations
+
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+from coupling.cli import main
+from coupling.output_series import read_time_series
+from coupling.study_config import load_study_config
+from structural.loads import LoadTable
+from structural.sequence import analyse
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+FIGURES = range(8, 17)
+
+
+@pytest.fixture(scope="module")
+def tiny_study(bed_cache, tmp_path_factory):
+    folder = tmp_path_factory.mktemp("tiny_study")
+    config = folder / "tiny_study.toml"
+    config.write_text((EXAMPLES / "tiny.toml").read_text().replace("duration_s = 0.1", "duration_s = 0.08")
+                      + "\n[ring]\nconfig_file = \"" + str(EXAMPLES / "ring" / "paper_collapse.toml") + "\"\n")
+    out = folder / "run"
+    code = main(["run", str(config), "--out", str(out), "--cache", str(bed_cache), "--quiet"])
+    assert code == 0
+    return config, out
+
+
+def test_every_artifact_is_written(tiny_study):
+    _, out = tiny_study
+    for name in ("series.h5", "series.csv", "summary.json", "report.md", "ring/ring.json", "ring/loads.csv",
+                 "figures/erosion.gif", "vtk/cells.pvd"):
+        assert (out / name).is_file(), name
+    pngs = sorted((out / "figures").glob("fig*.png"))
+    numbers = sorted({int(p.name[3:5]) for p in pngs})
+    assert numbers == list(FIGURES)
+    for png in pngs:
+        assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and png.stat().st_size > 5_000
+        assert png.with_suffix(".svg").is_file() or png.with_suffix(".pdf").is_file()
+    report = (out / "report.md").read_text()
+    for png in pngs:
+        assert f"figures/{png.name}" in report
+
+
+def test_summary_matches_the_series_and_the_ring(tiny_study):
+    config, out = tiny_study
+    summary = json.loads((out / "summary.json").read_text())
+    series = read_time_series(out / "series.h5")
+    moments = summary["key_moments"]
+    assert moments[0]["kind"] == "leak_start" and moments[0]["time_s"] == pytest.approx(series["time_s"][0])
+    times = np.asarray(series["time_s"])
+    for m in moments:
+        row = int(np.argmin(np.abs(times - m["time_s"])))
+        assert m["sector_pressure_kpa"] == pytest.approx(series["sector_pressure_kpa"][row].tolist())
+    assert summary["inrush"]["mass_kg_per_m"] == pytest.approx(series["inrush_mass_kg_per_m"].tolist())
+    assert summary["versions"]["lammps"] and summary["config"]["strata"]["domain"]["width_mm"] == 160
+    # The ring alone, run on the loads the study handed it, gives the study's convergence.
+    study = load_study_config(config)
+    alone = analyse(study.ring, LoadTable.read_csv(out / "ring" / "loads.csv"))
+    assert [m.convergence_mm for m in alone.moments] == pytest.approx(
+        [m["convergence_mm"] for m in moments], rel=1e-9)
+    ratio = study.ring.geometry.similarity_ratio
+    for m in moments:
+        assert m["convergence_prototype_mm"] == pytest.approx(ratio * m["convergence_mm"])
+
+
+def test_report_reruns_with_explicit_moments(tiny_study, tmp_path):
+    config, out = tiny_study
+    explicit = tmp_path / "explicit.toml"
+    explicit.write_text(config.read_text() + "\n[moments]\ntimes_s = [0.0, 0.03, 0.06]\n"
+                        "\n[report]\nanimation = false\n")
+    assert main(["report", str(explicit), "--out", str(out)]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed"]
+    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.0, 0.03, 0.06], abs=0.006)
+    assert summary["animation"] is None
+
+
+@pytest.mark.parametrize("text, key", [
+    ("[moments]\nsmoothing = 0.1\n", "moments.smoothing"),
+    ("[moments]\nimpacts = -1\n", "moments.impacts"),
+    ("[report]\nanimation = \"yes\"\n", "report.animation"),
+    ("[report]\nhistory_stride = 0\n", "report.history_stride"),
+    ("[ring.joints]\nbolt_stiffness = 1.0\n", "joints.bolt_stiffness"),
+    ("[ring]\nconfig_file = \"no_such_ring.toml\"\n", "ring.config_file"),
+    ("[ring.geometry]\nthickness_mm = -5.0\n", "thickness"),
+    ("[coupling]\ninterval_ms = 10\n", "coupling.interval_ms"),
+    ("[strata.particles]\nd_min_mm = \"3\"\n", "particles.d_min_mm"),
+    ("[reprt]\nanimation = false\n", "reprt"),
+])
+def test_bad_study_config_names_the_key(tmp_path, capsys, text, key):
+    config = tmp_path / "bad.toml"
+    config.write_text(text)
+    assert main(["run", str(config), "--out", str(tmp_path / "never")]) == 2
+    assert key in capsys.readouterr().err
+    assert not (tmp_path / "never").exists()
+
+
+def test_missing_study_config_is_named(tmp_path, capsys):
+    assert main(["run", str(tmp_path / "nowhere.toml"), "--out", str(tmp_path / "out")]) == 2
+    assert "nowhere.toml" in capsys.readouterr().err
