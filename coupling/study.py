@@ -53,7 +53,7 @@ def moment_loads(series: TimeSeries, moments: list[KeyMoment]) -> LoadTable:
     Sectors are centred at 0, 30, ..., 330 degrees from the crown clockwise in both the
     strata model and the ring, so a row maps onto the ring's load angles one to one.
     """
-    if len(SECTORS) != len(SECTOR_ANGLES):
+    if SECTORS != len(SECTOR_ANGLES):
         raise ValueError("strata sectors and ring load angles differ")
     pressures = np.asarray(series["sector_pressure_kpa"], dtype=float)
     rows = [(m.number, float(angle), float(pressures[row, k]))
@@ -118,7 +118,7 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     timings["ring_s"] = time.perf_counter() - started
 
     started = time.perf_counter()
-    figures = make_figures(out, moments, ring, out / "figures")
+    figures = make_figures(out, moments, ring, out / "figures", ring_config=config.ring)
     animation = None
     if config.report.animation:
         animation = make_animation(out, out / "figures" / "erosion.gif")
