@@ -71,12 +71,12 @@ def test_summary_matches_the_series_and_the_ring(tiny_study):
 def test_report_reruns_with_explicit_moments(tiny_study, tmp_path):
     config, out = tiny_study
     explicit = tmp_path / "explicit.toml"
-    explicit.write_text(config.read_text() + "\n[moments]\ntimes_s = [0.0, 0.03, 0.06]\n"
+    explicit.write_text(config.read_text() + "\n[moments]\ntimes_s = [0.01, 0.03, 0.06]\n"
                         "\n[report]\nanimation = false\n")
     assert main(["report", str(explicit), "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
     assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed"]
-    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.0, 0.03, 0.06], abs=0.006)
+    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.01, 0.03, 0.06], abs=0.006)
     assert summary["animation"] is None
 
 
