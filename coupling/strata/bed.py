@@ -6,6 +6,11 @@ and, once bonded, the bond state), ``bed.data`` (a data file for other tools) an
 to a static rest; ``at_rest.restart`` holds that state, where the leakage stage starts, and
 the loads in ``bed.json`` are measured on it. ``bed.json`` is written last, atomically: a
 folder without it is an unfinished build and is built again.
+
+Stage 1 (packing and consolidation, the costly part) does not depend on the bonds, so its
+result is also kept in ``<cache>/pack-<key>/`` (``bed.restart``, ``bed.data``, ``pack.json``),
+keyed by everything but the bonds: beds that differ only in their bonds (a calibration or
+a sweep over bond strength) are bonded from the same consolidated packing.
 """
 from __future__ import annotations
 
@@ -142,18 +147,53 @@ def load_bed(folder: pathlib.Path) -> Bed | None:
     return Bed(folder=folder, **{k: v for k, v in values.items() if k != "folder"})
 
 
+def pack_key(config: StrataConfig) -> str:
+    """The bed key of ``config`` with its bonds left out: what shapes stage 1 alone."""
+    return dataclasses.replace(config, bonds=type(config.bonds)()).bed_key()
+
+
 def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     """Reuse the bed of ``config`` from ``cache`` or build it (collective under MPI)."""
+    import shutil
+
+    folder = cache / f"bed-{config.bed_key()}"
+    existing = load_bed(folder)
+    if existing is not None:
+        return existing
+    pack_folder = cache / f"pack-{pack_key(config)}"
+    packed = _load_pack(pack_folder)
+    if packed is None:
+        packed = _pack(config, pack_folder, comm)
+    rank = 0 if comm is None else comm.rank
+    if rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+        for name in ("bed.data", "bed.restart"):
+            shutil.copyfile(pack_folder / name, folder / name)
+    if comm is not None:
+        comm.Barrier()
+    bed = Bed(folder=folder, key=config.bed_key(), atoms=packed["atoms"], porosity=packed["porosity"],
+              surface=packed["surface"], timestep=stable_timestep(config), settle_time=packed["settle_time"],
+              weight=0.0, buoyancy=0.0, wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
+    bed = bring_to_rest(config, bed, comm)
+    if rank == 0:
+        write_json_atomic(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
+                                          for k, v in asdict(bed).items()})
+    return bed
+
+
+def _load_pack(folder: pathlib.Path) -> dict | None:
+    record = folder / "pack.json"
+    return json.loads(record.read_text()) if record.is_file() else None
+
+
+def _pack(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
+    """Stage 1 (``strata_pack.in``): pack, consolidate; ``pack.json`` records what was measured."""
     import lammps
 
     from coupling.decks import run_deck
     from coupling.plugin import load_plugin
     from coupling.strata.measure import bed_porosity, bed_surface
 
-    folder = cache / f"bed-{config.bed_key()}"
-    existing = load_bed(folder)
-    if existing is not None:
-        return existing
     rank = 0 if comm is None else comm.rank
     if rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -177,14 +217,10 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
         atoms = int(lmp.get_natoms())
     finally:
         lmp.close()
-    bed = Bed(folder=folder, key=config.bed_key(), atoms=atoms, porosity=porosity, surface=surface,
-              timestep=stable_timestep(config), settle_time=settle_time, weight=0.0, buoyancy=0.0,
-              wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
-    bed = bring_to_rest(config, bed, comm)
+    packed = dict(atoms=atoms, porosity=porosity, surface=surface, settle_time=settle_time)
     if rank == 0:
-        write_json_atomic(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
-                                          for k, v in asdict(bed).items()})
-    return bed
+        write_json_atomic(folder / "pack.json", packed)
+    return packed
 
 
 def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
