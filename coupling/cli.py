@@ -78,6 +78,22 @@ def _report(args: argparse.Namespace) -> int:
     return 0
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from mpi4py import MPI
+
+    from coupling.sweep import load_sweep, run_sweep
+
+    sweep = load_sweep(args.sweep)  # every case checked before the first one runs
+    rows = run_sweep(sweep, args.out, comm=MPI.COMM_WORLD, progress=not args.quiet)
+    for row in rows or []:
+        print(f"{row['name']}: inrush {row['inrush_final_kg_per_m']:.4g} kg/m, impacts {row['impacts_kpa']} kPa, "
+              f"largest convergence {row['largest_convergence_prototype_mm']} mm (prototype), "
+              f"collapse moment {row['collapse_moment']}")
+    if rows is not None:
+        print(f"sweep: {args.out / 'sweep.json'}, {args.out / 'sweep.png'}")
+    return 0
+
+
 def _print_study(result) -> None:
     for m in result.moments:
         print(f"moment {m.number} ({m.kind.replace('_', ' ')}): t = {m.time_s:.3f} s, crown load "
@@ -126,6 +142,13 @@ def build_parser() -> argparse.ArgumentParser:
     report.add_argument("config", type=pathlib.Path, help="study config (TOML) of the run")
     report.add_argument("--out", type=pathlib.Path, required=True, help="the run directory")
     report.set_defaults(func=_report)
+
+    sweep = commands.add_parser(
+        "sweep", help="a parameter study: one 'cavein run' per case of a sweep file, and a comparison figure")
+    sweep.add_argument("sweep", type=pathlib.Path, help="sweep file (TOML), e.g. examples/sweep.toml")
+    sweep.add_argument("--out", type=pathlib.Path, required=True, help="output folder (one sub-folder a case)")
+    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    sweep.set_defaults(func=_sweep)
 
     strata = commands.add_parser(
         "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")
