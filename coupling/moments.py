@@ -15,12 +15,16 @@ The algorithm, on the rows from the leak start on:
    must fall, on both sides, before it rises higher again; ``scipy.signal.find_peaks``) is
    at least ``prominence_kpa``. When not given, the threshold is the larger of four noise
    widths and 5 % of the crown load at the leak start. The noise width is the robust
-   standard deviation (1.4826 median absolute deviation) of what the smoothing removed;
-   the 5 % floor keeps a nearly noise-free load from turning every wiggle into a moment.
-3. Moment 2 is the first such peak after the leak start; moment 3 is the lowest smoothed
-   load between it and the next such peak (or the end of the record); moments 4 on are the
-   ``impacts`` most prominent peaks after moment 3 (the main impacts, not the first small
-   ones), in time order.
+   standard deviation (1.4826 median absolute deviation) of the raw row-to-row changes
+   from the leak on, over sqrt(2): for noise independent from row to row that is its
+   standard deviation, a load that changes slowly adds little to it, and the few sudden
+   jumps of impacts do not move a median. The 5 % floor keeps a nearly noise-free load
+   from turning every wiggle into a moment. The threshold alone does not keep noise out of
+   an unsmoothed history (its peaks reach several noise widths): the smoothing does.
+3. Moment 1 is the row nearest the leak start. Moment 2 is the first such peak after it;
+   moment 3 is the lowest smoothed load between that peak and the next such peak (or the
+   end of the record); moments 4 on are the ``impacts`` most prominent peaks after moment
+   3 (the main impacts, not the first small ones), in time order.
 4. Each moment is put on the raw row with the highest (peaks) or lowest (minimum) load
    within half a smoothing window of the smoothed extremum, so the reported pressure is an
    actual row of the series, the one whose 12 sector loads the ring is given.
@@ -194,8 +198,7 @@ def detect_key_moments(time_s, sector_kpa, leak_start_s: float, settings: Moment
     if settings.prominence_kpa is not None:
         threshold = settings.prominence_kpa
     else:
-        noise = _MAD_TO_SIGMA * float(np.median(np.abs(crown - smoothed - np.median(crown - smoothed))))
-        threshold = max(NOISE_WIDTHS * noise, LEVEL_FRACTION * abs(float(crown[start])))
+        threshold = max(NOISE_WIDTHS * noise_width(crown[start:]), LEVEL_FRACTION * abs(float(crown[start])))
         if threshold == 0.0:
             notes.append("the crown load is constant: no peaks to find")
             return MomentDetection(moments, notes, threshold, smoothed)
@@ -233,6 +236,21 @@ def detect_key_moments(time_s, sector_kpa, leak_start_s: float, settings: Moment
         row = _refine(crown, peak, half, np.argmax)
         moments.append(KeyMoment(4 + k, IMPACT, float(time_s[row]), float(crown[row]), row))
     return MomentDetection(moments, notes, threshold, smoothed)
+
+
+def noise_width(values: np.ndarray) -> float:
+    """Robust standard deviation of row-to-row noise: 1.4826 MAD of the changes over sqrt(2).
+
+    Examples
+    --------
+    >>> rng = np.random.default_rng(1)
+    >>> round(noise_width(np.linspace(0, 5, 4000) + rng.normal(0, 0.3, 4000)), 2)
+    0.3
+    """
+    steps = np.diff(np.asarray(values, dtype=float))
+    if steps.size == 0:
+        return 0.0
+    return _MAD_TO_SIGMA * float(np.median(np.abs(steps - np.median(steps)))) / math.sqrt(2.0)
 
 
 def kind_of(number: int) -> str:

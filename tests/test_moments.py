@@ -101,9 +101,9 @@ def test_the_derived_threshold_follows_the_noise():
     noisy = detect_key_moments(TIME, history(crown, noise=2.0), LEAK, MomentSettings())
     # Without noise the 5 % load floor rules: 5 % of the 10 kPa at the leak.
     assert quiet.prominence_kpa == pytest.approx(0.5, rel=0.05)
-    # With noise, four robust widths of what a 5-row average removes from white noise of
-    # sigma 2/sqrt(3) kPa: sigma sqrt(1 - 1/5) each, 4.1 kPa in all.
-    assert noisy.prominence_kpa == pytest.approx(4 * 2 / np.sqrt(3) * np.sqrt(0.8), rel=0.25)
+    # With noise, four widths of the crown's white noise: 2 kPa per sector, 2/sqrt(3) kPa
+    # on the mean of three, 4.6 kPa in all.
+    assert noisy.prominence_kpa == pytest.approx(4 * 2 / np.sqrt(3), rel=0.15)
 
 
 def test_no_arch_peak_stops_after_the_leak_start():

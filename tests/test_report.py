@@ -131,6 +131,8 @@ def test_history_lines_are_the_sector_columns(run, moments):
     for line in top.get_lines()[:3]:
         angle = float(line.get_label().rstrip("°"))
         np.testing.assert_array_equal(line.get_ydata(), run.sector_kpa[:, sector_column(angle)])
+    crown = [ln for ln in top.get_lines() if ln.get_label().startswith("mean")]
+    np.testing.assert_allclose(crown[0].get_ydata(), run.sector_kpa[:, [11, 0, 1]].mean(axis=1))
     moment_lines = [ln for ln in top.get_lines() if ln.get_linestyle() == "--"]
     assert [ln.get_xdata()[0] for ln in moment_lines] == [m.time_s for m in moments]
     plt.close(drawing.fig)
@@ -207,6 +209,10 @@ def test_animation_is_a_small_gif_of_the_dumps(run_dir, run, tmp_path):
     assert path.stat().st_size < 5_000_000
     sub = make_animation(run_dir, tmp_path / "two.gif", max_frames=2)
     with Image.open(sub) as image:
+        assert image.n_frames == 2
+    # Over the size budget: written again with fewer frames, down to two.
+    tight = make_animation(run_dir, tmp_path / "tight.gif", max_bytes=1)
+    with Image.open(tight) as image:
         assert image.n_frames == 2
 
 

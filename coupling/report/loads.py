@@ -1,5 +1,7 @@
 """Earth pressure on the tunnel: the sector load histories (Fig. 12) and the 12-sector
 distributions at the key moments (Fig. 13), both straight from the series rows (kPa).
+The top panel also shows the crown load the key moments are found in (the mean of its three
+sectors, :func:`coupling.moments.crown_pressure_kpa`).
 
 Sector groups follow the paper's Fig. 12: top 330/0/30, waist 60/90/120 (the side away from
 the opening) and 240/270/300 (the opening's side), bottom 150/180/210 degrees.
@@ -9,6 +11,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from coupling.moments import crown_pressure_kpa
 from coupling.report.run_data import RunData
 from coupling.report.style import Drawing, moment_colors, moment_label
 from coupling.strata.sectors import SECTOR_CENTRES_DEG, SECTOR_DEG
@@ -41,6 +44,8 @@ def history_figure(run: RunData, moments):
     for ax, (name, angles) in zip(axes, GROUPS):
         for angle in angles:
             ax.plot(time, loads[:, sector_column(angle)], lw=1.2, label=f"{angle}°")
+        if name == "top":
+            ax.plot(time, crown_pressure_kpa(loads), color="k", lw=2.0, label="mean\n(moments)")
         for moment in moments:
             ax.axvline(moment.time_s, color="0.35", lw=0.8, ls="--")
             ax.annotate(str(moment.number), (moment.time_s, 1.0), xycoords=("data", "axes fraction"),
@@ -49,7 +54,8 @@ def history_figure(run: RunData, moments):
         ax.set_title(name, fontsize=9, loc="left")
         ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0))
     axes[-1].set_xlabel("time since the start of the leakage stage (s)")
-    axes[-1].set_xlim(0.0, float(time[-1]))
+    # A little room on the right, so the last moment's number stays inside.
+    axes[-1].set_xlim(0.0, 1.03 * float(time[-1]))
     listing = "; ".join(f"{m.number} {moment_label(m).split(': ')[1]} {m.time_s:.3f} s" for m in moments)
     axes[0].text(0.0, 1.25, f"key moments (dashed): {listing}", transform=axes[0].transAxes, fontsize=7,
                  va="bottom", wrap=True)

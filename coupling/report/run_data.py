@@ -11,6 +11,7 @@ Units: SI (m, s, kPa as in the series).
 """
 from __future__ import annotations
 
+import functools
 import json
 import pathlib
 import re
@@ -62,10 +63,12 @@ class RunData:
         return read_snapshot(_nearest(self.snapshots, time_s, "snapshot", self.folder / "snapshots"))
 
     def nearest_dump(self, time_s: float) -> DiskFrame:
-        return read_dump(_nearest(self.dumps, time_s, "dump", self.folder / "dumps"), self.seconds_per_step)
+        return _cached_dump(_nearest(self.dumps, time_s, "dump", self.folder / "dumps"), self.seconds_per_step)
 
     def first_dump(self) -> DiskFrame:
-        return read_dump(self.dumps[0][1], self.seconds_per_step)
+        if not self.dumps:
+            raise FileNotFoundError(f"no dump files in {self.folder / 'dumps'}")
+        return _cached_dump(self.dumps[0][1], self.seconds_per_step)
 
     @classmethod
     def open(cls, folder) -> "RunData":
@@ -125,6 +128,17 @@ def _nearest(records, time_s: float, what: str, where: pathlib.Path) -> pathlib.
         raise FileNotFoundError(f"no {what} files in {where}")
     times = np.array([t for t, _ in records])
     return records[int(np.argmin(np.abs(times - time_s)))][1]
+
+
+def _cached_dump(path: pathlib.Path, seconds_per_step: float) -> DiskFrame:
+    # Several figures show the same dumps; the file's size and time tell a rewritten one.
+    stat = path.stat()
+    return _read_dump_once(str(path), stat.st_mtime_ns, stat.st_size, seconds_per_step)
+
+
+@functools.lru_cache(maxsize=8)
+def _read_dump_once(path: str, mtime_ns: int, size: int, seconds_per_step: float) -> DiskFrame:
+    return read_dump(path, seconds_per_step)
 
 
 def read_dump(path, seconds_per_step: float = 0.0) -> DiskFrame:
