@@ -7,10 +7,11 @@ import pytest
 MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin", "coupling.disks", "coupling.flow",
            "coupling.permeability", "coupling.cells", "coupling.tomlio", "coupling.strata.config",
            "coupling.strata.packing", "coupling.strata.sectors", "coupling.output_series",
-           "coupling.output_snapshots", "coupling.output_vtk"]
+           "coupling.output_snapshots", "coupling.output_vtk", "coupling.study_config", "coupling.summary",
+           "coupling.sweep", "coupling.sweep_figure"]
 MODULES += ["structural"] + ["structural." + m for m in (
     "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
-    "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli")]
+    "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history")]
 
 
 @pytest.mark.parametrize("name", MODULES)
