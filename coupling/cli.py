@@ -56,6 +56,8 @@ def _run(args: argparse.Namespace) -> int:
 
     # Every section (strata, coupling, moments, ring, report) is checked before LAMMPS starts.
     config = load_study_config(args.config)
+    if args.out is None:
+        args.out = pathlib.Path("runs") / args.config.stem
     comm = MPI.COMM_WORLD
     try:
         result = run_study(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
@@ -130,7 +132,8 @@ def build_parser() -> argparse.ArgumentParser:
         "run", help="the whole study: bed, coupled leakage run, key moments, ring, report "
                     "(serial, or under mpiexec -n N)")
     run.add_argument("config", type=pathlib.Path, help="study config (TOML), e.g. examples/quick.toml")
-    run.add_argument("--out", type=pathlib.Path, required=True, help="output folder (the run directory)")
+    run.add_argument("--out", type=pathlib.Path, default=None,
+                     help="output folder, the run directory (default runs/<config name>)")
     run.add_argument("--cache", type=pathlib.Path, default=None,
                      help="folder of reusable consolidated beds (default OUT/beds)")
     run.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
