@@ -124,7 +124,8 @@ def test_a_liggghts_error_is_a_python_exception_and_the_log_stays(tmp_path):
             process.ping()
     finally:
         process.close()
-    assert "ERROR" in (tmp_path / "log.liggghts").read_text()
+    # LIGGGHTS writes a few stray bytes after its message: read bytes, not text.
+    assert b"ERROR: Invalid pair style" in (tmp_path / "log.liggghts").read_bytes()
 
 
 @needs_liggghts
