@@ -121,7 +121,7 @@ class LiggghtsEngine:
     outside: int = 0
     drag_total: tuple[float, float] = (0.0, 0.0)
     run_before: bool = False
-    deleted: bool = False
+    needs_setup: bool = False
     name: str = "liggghts"
 
     @classmethod
@@ -180,7 +180,7 @@ class LiggghtsEngine:
                               _half_depth(self.config), gap_deg=self.config.strata.opening_deg)
         self.process.commands([f'variable ring_open_stl string "{path}"'])
         self.process.file(_deck("tunnel_wall_open.in"))
-        self.deleted = True  # a changed wall needs a set-up before the next run
+        self.needs_setup = True  # a changed wall needs a set-up before the next run
 
     def solid_fraction(self) -> np.ndarray:
         a = self.atoms
@@ -197,9 +197,9 @@ class LiggghtsEngine:
         done = 0
         while done < steps:
             n = min(piece, steps - done)
-            pre = "yes" if (not self.run_before or self.deleted) else "no"
+            pre = "yes" if (not self.run_before or self.needs_setup) else "no"
             self.process.commands([f"run {n} pre {pre} post no"])
-            self.run_before, self.deleted = True, False
+            self.run_before, self.needs_setup = True, False
             done += n
             self.step += n
             self.since_drag += n
@@ -275,7 +275,7 @@ class LiggghtsEngine:
             return
         self.process.commands(["delete_atoms region tunnel_inside"])
         self.removed += int(inside.sum())
-        self.deleted = True
+        self.needs_setup = True
         self._fetch()
 
 
