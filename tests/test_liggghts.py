@@ -243,3 +243,30 @@ def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cac
         engine.close()
     assert errors[engine.drag_every] < 1e-3
     assert errors[tiny.steps_per_interval] > 10 * errors[engine.drag_every]
+
+
+@needs_liggghts
+def test_force_chains_of_the_bed_match_the_lammps_contact_records(tiny, bed_cache, tmp_path):
+    # On the bed as handed over (the same positions), the LIGGGHTS engine's pairs and
+    # normal forces (kn * overlap) are the LAMMPS pair style's own contact records.
+    from coupling.engines import open_engine
+    from coupling.leakage import flow_setup
+    from coupling.strata.bed import build_bed
+
+    bed = build_bed(tiny.strata, bed_cache)
+    setup = flow_setup(tiny, bed.porosity)
+    forces = {}
+    for name in ("lammps", "liggghts"):
+        out = tmp_path / name
+        (out / "dumps").mkdir(parents=True)
+        engine = open_engine(name, config=tiny, setup=setup, bed=bed, out=out, start_file=bed.at_rest, resume=False)
+        try:
+            chains = engine.contacts()[0]
+        finally:
+            engine.close()
+        forces[name] = {(int(i), int(j)): fn for i, j, fn in zip(chains["i"], chains["j"], chains["fn"])}
+    assert len(forces["lammps"]) > 1000
+    assert forces["liggghts"].keys() == forces["lammps"].keys()
+    pairs = sorted(forces["lammps"])
+    np.testing.assert_allclose([forces["liggghts"][p] for p in pairs], [forces["lammps"][p] for p in pairs],
+                               rtol=1e-9)

@@ -30,6 +30,7 @@ How the LAMMPS engine's pieces map (decks in ``lammps_inputs/liggghts/``):
   ``strata.bonds.enabled = true`` is refused; LIGGGHTS's sjkr cohesion (an attraction
   only while disks touch, no tensile strength across a gap) is a different law and is
   not offered as a stand-in.
+* force chains (snapshots): the pairs that overlap, ``fn = kn * overlap``; no shear force.
 * checkpoints: the disks (ids, positions, velocities, spins, radii, densities) in an
   ``.npz``; a resumed run restarts the contact history from zero.
 """
@@ -239,10 +240,21 @@ class LiggghtsEngine:
         return self.drag_total[0], self.drag_total[1], self.outside
 
     def contacts(self):
-        empty = np.zeros(0)
-        chains = {"i": empty.astype(np.intc), "j": empty.astype(np.intc), "fn": empty, "fs": empty,
-                  "bonded": empty.astype(bool)}
-        return chains, self.atoms["id"], self.atoms["x"][:, :2]
+        """Disk pairs in contact and their normal force ``kn * overlap`` (exact for the linear
+        law without dashpot); the shear force stays in LIGGGHTS's contact history, which
+        the library interface does not reach: ``fs`` is NaN."""
+        from scipy.spatial import cKDTree
+
+        a = self.atoms
+        xy, r = a["x"][:, :2], a["radius"]
+        pairs = cKDTree(xy).query_pairs(2.0 * float(r.max()) if len(r) else 0.0, output_type="ndarray")
+        overlap = r[pairs[:, 0]] + r[pairs[:, 1]] - np.linalg.norm(xy[pairs[:, 0]] - xy[pairs[:, 1]], axis=1)
+        touching = pairs[overlap > 0]
+        ids = a["id"]
+        i, j = np.minimum(ids[touching[:, 0]], ids[touching[:, 1]]), np.maximum(ids[touching[:, 0]], ids[touching[:, 1]])
+        chains = {"i": i.astype(np.intc), "j": j.astype(np.intc), "fn": self.config.strata.contacts.kn * overlap[overlap > 0],
+                  "fs": np.full(len(i), np.nan), "bonded": np.zeros(len(i), dtype=bool)}
+        return chains, ids, xy
 
     def checkpoint(self, path) -> None:
         buffer = io.BytesIO()
