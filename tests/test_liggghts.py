@@ -270,3 +270,25 @@ def test_force_chains_of_the_bed_match_the_lammps_contact_records(tiny, bed_cach
     pairs = sorted(forces["lammps"])
     np.testing.assert_allclose([forces["liggghts"][p] for p in pairs], [forces["lammps"][p] for p in pairs],
                                rtol=1e-9)
+
+
+@needs_liggghts
+@pytest.mark.long
+def test_liggghts_run_resumes_from_its_checkpoint(tiny, bed_cache, tmp_path):
+    # The checkpoint holds the disks, not LIGGGHTS's contact history, so the resumed run
+    # is not bit-identical to an uninterrupted one: checked are the continuity of the
+    # series and the counts, and that another engine may not resume it.
+    from coupling.leakage import run_leakage
+    from coupling.output import read_time_series
+
+    config = with_coupling(tiny, engine="liggghts", duration=0.06, checkpoint_every=2, snapshot_every=2)
+    first = run_leakage(config, tmp_path, cache=bed_cache, progress=False, stop_after=4)
+    state = run_leakage(config, tmp_path, cache=bed_cache, progress=False, resume=True)
+    series = read_time_series(tmp_path / "series.h5")
+    assert first.interval == 4 and state.interval == 6 and series.rows == 6
+    np.testing.assert_allclose(series["time_s"], np.arange(1, 7) * config.steps_per_interval * config.timestep)
+    assert np.all(np.diff(series["inrush_count"]) >= 0) and state.inrush_count == series["inrush_count"][-1]
+    steps = sorted(int(p.name.split(".")[1]) for p in (tmp_path / "dumps").glob("atoms.*.dump"))
+    assert steps == [k * 2 * config.steps_per_interval for k in range(4)]
+    with pytest.raises(ValueError, match="written by engine 'liggghts'"):
+        run_leakage(with_coupling(config, engine="lammps"), tmp_path, cache=bed_cache, progress=False, resume=True)
