@@ -103,3 +103,20 @@ def test_bad_study_config_names_the_key(tmp_path, capsys, text, key):
 def test_missing_study_config_is_named(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nowhere.toml"), "--out", str(tmp_path / "out")]) == 2
     assert "nowhere.toml" in capsys.readouterr().err
+
+
+def test_ring_through_the_whole_history(tiny_study, tmp_path):
+    config, out = tiny_study
+    history_config = tmp_path / "history.toml"
+    history_config.write_text(config.read_text() + "\n[report]\nanimation = false\nring_history = true\n"
+                              "history_stride = 2\n")
+    assert main(["report", str(history_config), "--out", str(out)]) == 0
+    history = json.loads((out / "ring" / "history.json").read_text())
+    series = read_time_series(out / "series.h5")
+    assert history["time_s"] == pytest.approx(series["time_s"][::2].tolist())
+    assert len(history["convergence_mm"]) == len(history["time_s"])
+    # Its first sample is reached statically, like the sequence's first moment (the same loads).
+    summary = json.loads((out / "summary.json").read_text())
+    first = summary["key_moments"][0]
+    assert first["time_s"] == pytest.approx(history["time_s"][0])
+    assert history["convergence_mm"][0] == pytest.approx(first["convergence_mm"], rel=1e-6)

@@ -1,0 +1,75 @@
+"""The shipped presets: every one is a valid study; the quick preset starts (CI) and, as a long
+test, does what the README says of it: a cave over the opening, a load redistribution on
+the crown, a ring analysis in its report."""
+from __future__ import annotations
+
+import dataclasses
+import json
+import pathlib
+
+import numpy as np
+import pytest
+
+from coupling.moments import crown_pressure_kpa
+from coupling.output_series import read_time_series
+from coupling.study import run_study
+from coupling.study_config import load_study_config
+from coupling.sweep import load_sweep
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+@pytest.mark.parametrize("name, res_at_least", [("quick", 10.0), ("model_test", 16.0), ("paper", 45.0)])
+def test_presets_are_valid_studies_and_meet_the_particle_size_check(name, res_at_least):
+    study = load_study_config(EXAMPLES / f"{name}.toml")
+    strata = study.run.strata
+    assert not strata.particles.allow_small_res and strata.res >= res_at_least
+    # The paper's tunnel and opening in every preset: 124 mm, 5 cm of arc over the 270/300 sectors.
+    assert strata.tunnel.diameter == pytest.approx(0.124) and strata.opening.arc_length == pytest.approx(0.05)
+    start, end = strata.opening_deg
+    assert start < 270 < 300 < end
+    assert study.run.coupling.interval == pytest.approx(0.01)
+
+
+def test_paper_preset_is_the_papers_model():
+    strata = load_study_config(EXAMPLES / "paper.toml").run.strata
+    assert (strata.domain.width, strata.domain.height, strata.tunnel.crown_depth) == pytest.approx((0.8, 0.66, 0.4))
+    assert (strata.particles.d_min, strata.particles.d_max) == pytest.approx((0.25e-3, 2.5e-3))
+    c = strata.contacts
+    assert (c.kn, c.ks, c.friction, c.wall_kn, c.wall_ks, c.wall_friction, c.damping) == pytest.approx(
+        (1e8, 5e7, 0.8, 1e8, 1e8, 0.6, 0.7))
+
+
+def test_sweep_example_cases_are_valid():
+    sweep = load_sweep(EXAMPLES / "sweep.toml")
+    assert {c.config.run.coupling.soil for c in sweep.cases} == {"A", "B", "C", "D"}
+    assert len(sweep.cases) >= 8
+
+
+def _short(study, duration):
+    run = dataclasses.replace(study.run, coupling=dataclasses.replace(study.run.coupling, duration=duration))
+    return dataclasses.replace(study, run=run)
+
+
+def test_quick_preset_starts_and_reports(tmp_path, bed_cache):
+    study = _short(load_study_config(EXAMPLES / "quick.toml"), 0.03)
+    result = run_study(study, tmp_path, cache=bed_cache, progress=False)
+    series = read_time_series(tmp_path / "series.h5")
+    assert series.rows == 3 and np.all(np.isfinite(series["sector_pressure_kpa"]))
+    summary = json.loads(result.summary.read_text())
+    assert summary["key_moments"][0]["kind"] == "leak_start" and summary["ring"] is not None
+
+
+@pytest.mark.long
+def test_quick_preset_forms_a_cave_and_redistributes_the_crown_load(tmp_path, bed_cache):
+    study = load_study_config(EXAMPLES / "quick.toml")
+    result = run_study(study, tmp_path, cache=bed_cache, progress=False)
+    series = read_time_series(tmp_path / "series.h5")
+    settlement = np.asarray(series["layer_settlement_m"])
+    # A cave: the layer at the crown settles while the soil a cover's depth above it stays put.
+    assert settlement[-1, 0] > 2e-3 and settlement[-1, 0] > 3 * abs(settlement[-1, -1])
+    assert series["inrush_mass_kg_per_m"][-1] > 1.0
+    crown = crown_pressure_kpa(np.asarray(series["sector_pressure_kpa"]))
+    assert crown.max() - crown.min() > 0.2 * crown[0]
+    summary = json.loads(result.summary.read_text())
+    assert len(summary["key_moments"]) >= 3 and summary["ring"] is not None
