@@ -4,7 +4,9 @@
 run leaves every finished row readable); ``DIR/series.csv``: its CSV export at the end.
 ``DIR/snapshots/``: every ``snapshot_every`` intervals, the cell fields and the contact
 network (one HDF5 file each); ``DIR/vtk/``: the same cell fields as VTK ImageData with a
-``cells.pvd`` time series for ParaView. LAMMPS writes ``DIR/dumps/atoms.<step>.dump``.
+``cells.pvd`` time series for ParaView. LAMMPS writes ``DIR/dumps/atoms.<step>.dump``; the
+contact network of each snapshot is also ``DIR/dumps/contacts.<interval>.data``, a LAMMPS
+data file whose bonds are the contacts (MDAnalysis reads it as a topology).
 """
 from __future__ import annotations
 
@@ -16,6 +18,7 @@ import numpy as np
 
 from coupling.grid import CellGrid
 from coupling.output import Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv, write_pvd, write_vtk_cells
+from coupling.output_network import write_network_data
 from coupling.strata.sectors import SECTORS
 
 
@@ -69,7 +72,11 @@ class RunOutputs:
         self.series.append(values)
 
     def snapshot(self, index: int, time_s: float, fields: dict[str, np.ndarray], contacts: dict) -> None:
-        self.snapshots.write(index, time_s, fields, ContactNetwork(**contacts))
+        network = ContactNetwork(**contacts)
+        self.snapshots.write(index, time_s, fields, network)
+        g = self.grid
+        write_network_data(self.folder / "dumps" / f"contacts.{index:06d}.data", network,
+                           (g.x0, g.x0 + g.width, g.y0, g.y0 + g.height))
         name = f"cells_{index:06d}.vti"
         write_vtk_cells(self.folder / "vtk" / name, self.grid, fields, time_s)
         self.vtk_entries.append((time_s, name))

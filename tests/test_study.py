@@ -44,6 +44,10 @@ def test_every_artifact_is_written(tiny_study):
     report = (out / "report.md").read_text()
     for png in pngs:
         assert f"figures/{png.name}" in report
+    # The contact network of every snapshot, also as a data file whose bonds are the contacts.
+    snapshots = sorted((out / "snapshots").glob("snapshot_*.h5"))
+    networks = sorted((out / "dumps").glob("contacts.*.data"))
+    assert len(networks) == len(snapshots) >= 2
 
 
 def test_summary_matches_the_series_and_the_ring(tiny_study):
