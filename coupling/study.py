@@ -21,7 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.moments import KeyMoment, find_key_moments
+from coupling.moments import KeyMoment, crown_pressure_kpa, detect_key_moments
+
+END_OF_RUN = "end_of_run"
 from coupling.output_series import TimeSeries, read_time_series
 from coupling.strata.sectors import SECTORS
 from coupling.study_config import StudyConfig
@@ -62,6 +64,22 @@ def moment_loads(series: TimeSeries, moments: list[KeyMoment]) -> LoadTable:
     return LoadTable.from_rows(rows, source="key moments of the sector-load history")
 
 
+def with_end_of_run(series: TimeSeries, moments: list[KeyMoment]) -> list[KeyMoment]:
+    """The key moments and, after them, the last row of the record (kind ``end_of_run``).
+
+    The state the run ended in is what a reader looks for first (the deepest cave, the
+    final load redistribution); it is shown and analysed after the paper's moments, and
+    marked as not one of them.
+    """
+    last = series.rows - 1
+    if moments and moment_rows(series, moments)[-1] == last:
+        return list(moments)
+    crown = float(crown_pressure_kpa(np.asarray(series["sector_pressure_kpa"])[last:])[0])
+    end = KeyMoment(number=len(moments) + 1, kind=END_OF_RUN, time_s=float(series["time_s"][last]),
+                    crown_pressure_kpa=crown, row=last)
+    return [*moments, end]
+
+
 def write_loads_csv(table: LoadTable, path: pathlib.Path) -> pathlib.Path:
     """The table in the ``cavein ring`` input format, so the ring can be rerun alone."""
     path.parent.mkdir(parents=True, exist_ok=True)
@@ -100,8 +118,11 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     if series.rows < 2:
         raise ValueError(f"{out / 'series.h5'} holds {series.rows} coupling interval(s): nothing to analyse")
     timings = {"strata_s": strata_seconds}
-    moments = find_key_moments(series["time_s"], series["sector_pressure_kpa"],
-                               config.run.strata.opening.open_time, config.moments)
+    detection = detect_key_moments(series["time_s"], series["sector_pressure_kpa"],
+                                   config.run.strata.opening.open_time, config.moments)
+    moments = detection.moments
+    if config.report.end_of_run:
+        moments = with_end_of_run(series, moments)
 
     started = time.perf_counter()
     ring = None
@@ -125,7 +146,7 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     timings["report_s"] = time.perf_counter() - started
 
     summary = build_summary(config, series, moments, moment_rows(series, moments), ring, history,
-                            figures, animation, timings)
+                            figures, animation, timings, detection.notes)
     summary_path = write_summary(summary, out / "summary.json")
     report = write_report_page(summary, figures, animation, out / "report.md")
     return StudyResult(out, moments, ring, summary_path, report, figures)

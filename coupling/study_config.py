@@ -7,7 +7,7 @@ One TOML file, every section optional, unknown sections and keys refused with th
     [ring]                   config_file = "ring.toml" (relative to this file), and/or the ring's
                              own sections inline as [ring.geometry], [ring.joints], ...
                              (see :mod:`structural.tomlconfig`); default: the paper's 1:50 ring
-    [report]                 animation, ring_history, history_stride
+    [report]                 animation, end_of_run, ring_history, history_stride
 
 Everything is read and checked here, before any LAMMPS work starts.
 
@@ -19,7 +19,7 @@ Examples
 >>> study_config_from_toml({"report": {"frames": 3}})
 Traceback (most recent call last):
 ...
-ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, ring_history, history_stride
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride
 """
 from __future__ import annotations
 
@@ -39,17 +39,19 @@ from structural.tomlconfig import parse_config
 class ReportSettings:
     """What the report holds beyond the figures of the paper.
 
-    ``animation``: a GIF of the erosion from the dumps. ``ring_history``: also drive the ring
+    ``animation``: a GIF of the erosion from the dumps. ``end_of_run``: also show, and load the
+    ring with, the last state of the record after the key moments. ``ring_history``: also drive the ring
     through the whole sector-load history in time with the dynamic solver (every
     ``history_stride``-th coupling interval), which the paper could not do.
     """
 
     animation: bool = True
+    end_of_run: bool = True
     ring_history: bool = False
     history_stride: int = 5
 
     def __post_init__(self) -> None:
-        for name in ("animation", "ring_history"):
+        for name in ("animation", "end_of_run", "ring_history"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"report.{name} = {getattr(self, name)!r} must be true or false")
         if not (isinstance(self.history_stride, int) and not isinstance(self.history_stride, bool)
@@ -58,7 +60,8 @@ class ReportSettings:
                              "must be a whole number >= 1 (coupling intervals)")
 
 
-REPORT_KEYS = {"animation": ("animation", None), "ring_history": ("ring_history", None),
+REPORT_KEYS = {"animation": ("animation", None), "end_of_run": ("end_of_run", None),
+               "ring_history": ("ring_history", None),
                "history_stride": ("history_stride", None)}
 
 

@@ -48,7 +48,8 @@ def _finite(values) -> list:
     return [None if not np.isfinite(v) else float(v) for v in np.asarray(values, dtype=float).ravel()]
 
 
-def build_summary(config, series, moments, rows, ring, history, figures, animation, timings) -> dict:
+def build_summary(config, series, moments, rows, ring, history, figures, animation, timings,
+                  moment_notes=()) -> dict:
     """Everything ``summary.json`` holds, as plain JSON values."""
     pressures = np.asarray(series["sector_pressure_kpa"], dtype=float)
     ring_records = {m["moment"]: m for m in ring.to_dict()["moments"]} if ring is not None else {}
@@ -81,6 +82,7 @@ def build_summary(config, series, moments, rows, ring, history, figures, animati
                 "timestep_s": config.run.timestep, "particle_size_check_res": strata.res,
                 "opening_deg": list(strata.opening_deg), "opened_at_s": strata.opening.open_time},
         "key_moments": key_moments,
+        "moment_notes": list(moment_notes),
         "impacts_kpa": [float(m.crown_pressure_kpa) for m in moments if m.kind == "impact"],
         "inrush": {"time_s": _finite(series["time_s"]),
                    "mass_kg_per_m": _finite(series["inrush_mass_kg_per_m"]),
@@ -129,6 +131,8 @@ def write_report_page(summary: dict, figures, animation, path: pathlib.Path) -> 
         f"deg from the crown at t = {run['opened_at_s']:g} s. Inrush at the end: "
         f"{summary['inrush']['final_mass_kg_per_m']:.4g} kg per metre of tunnel.", "",
         "## Key moments and the ring", "", *_moment_table(summary), "",
+        *[f"Key-moment detection: {note}." for note in summary["moment_notes"]],
+        "" if summary["moment_notes"] else None,
         f"Impact peaks of the crown load (kPa): {impacts} (paper: {paper['impacts_seen']} impacts, the third "
         f"{paper['third_impact_kpa']} kPa).", "",
     ]
@@ -152,6 +156,6 @@ def write_report_page(summary: dict, figures, animation, path: pathlib.Path) -> 
     lines += ["## Software", "", versions, ""]
     path = pathlib.Path(path)
     tmp = path.with_name("." + path.name + ".tmp")
-    tmp.write_text("\n".join(lines))
+    tmp.write_text("\n".join(line for line in lines if line is not None))
     tmp.replace(path)
     return path

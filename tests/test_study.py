@@ -79,8 +79,8 @@ def test_report_reruns_with_explicit_moments(tiny_study, tmp_path):
                         "\n[report]\nanimation = false\n")
     assert main(["report", str(explicit), "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed"]
-    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.01, 0.03, 0.06], abs=0.006)
+    assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed", "end_of_run"]
+    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.01, 0.03, 0.06, 0.08], abs=0.006)
     assert summary["animation"] is None
 
 

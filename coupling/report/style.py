@@ -23,6 +23,7 @@ DPI = 150
 MM = 1e3  # m -> mm for the axes
 RASTER_ABOVE = 500  # artists with more elements than this are rasterized in the SVG
 KIND_WORDS = {"leak_start": "leak start", "arch_formed": "arch formed", "arch_failed": "arch failed",
+              "end_of_run": "end of run",
               "impact": "impact"}
 
 
