@@ -44,6 +44,10 @@ def test_every_artifact_is_written(tiny_study):
     report = (out / "report.md").read_text()
     for png in pngs:
         assert f"figures/{png.name}" in report
+    # The contact network of every snapshot, also as a data file whose bonds are the contacts.
+    snapshots = sorted((out / "snapshots").glob("snapshot_*.h5"))
+    networks = sorted((out / "dumps").glob("contacts.*.data"))
+    assert len(networks) == len(snapshots) >= 2
 
 
 def test_summary_matches_the_series_and_the_ring(tiny_study):
@@ -75,8 +79,8 @@ def test_report_reruns_with_explicit_moments(tiny_study, tmp_path):
                         "\n[report]\nanimation = false\n")
     assert main(["report", str(explicit), "--out", str(out)]) == 0
     summary = json.loads((out / "summary.json").read_text())
-    assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed"]
-    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.01, 0.03, 0.06], abs=0.006)
+    assert [m["kind"] for m in summary["key_moments"]] == ["leak_start", "arch_formed", "arch_failed", "end_of_run"]
+    assert [m["time_s"] for m in summary["key_moments"]] == pytest.approx([0.01, 0.03, 0.06, 0.08], abs=0.006)
     assert summary["animation"] is None
 
 
@@ -103,3 +107,20 @@ def test_bad_study_config_names_the_key(tmp_path, capsys, text, key):
 def test_missing_study_config_is_named(tmp_path, capsys):
     assert main(["run", str(tmp_path / "nowhere.toml"), "--out", str(tmp_path / "out")]) == 2
     assert "nowhere.toml" in capsys.readouterr().err
+
+
+def test_ring_through_the_whole_history(tiny_study, tmp_path):
+    config, out = tiny_study
+    history_config = tmp_path / "history.toml"
+    history_config.write_text(config.read_text() + "\n[report]\nanimation = false\nring_history = true\n"
+                              "history_stride = 2\n")
+    assert main(["report", str(history_config), "--out", str(out)]) == 0
+    history = json.loads((out / "ring" / "history.json").read_text())
+    series = read_time_series(out / "series.h5")
+    assert history["time_s"] == pytest.approx(series["time_s"][::2].tolist())
+    assert len(history["convergence_mm"]) == len(history["time_s"])
+    # Its first sample is reached statically, like the sequence's first moment (the same loads).
+    summary = json.loads((out / "summary.json").read_text())
+    first = summary["key_moments"][0]
+    assert first["time_s"] == pytest.approx(history["time_s"][0])
+    assert history["convergence_mm"][0] == pytest.approx(first["convergence_mm"], rel=1e-6)
