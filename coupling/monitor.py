@@ -1,8 +1,21 @@
 """Monitoring layers: tracked disks at fixed heights above the crown (the paper's Fig. 11).
 
 A layer holds the disks whose centres lie within half a largest diameter of its height
-and horizontally within the tunnel's width of its axis. Its settlement is the fall of their
-mean elevation; disks that left (into the tunnel) drop out of the mean.
+and horizontally within the tunnel's width of its axis. Its settlement is the mean fall of
+those disks. A disk that has left (into the tunnel) keeps the fall it had when it was last
+seen, a lower bound of its true fall: dropping it from the mean instead would make a layer
+rise each time its most-fallen disks are lost. The layers, with those last elevations, are
+saved with each checkpoint (:func:`save_layers`), so a resumed run measures from the same
+disks and the same start.
+
+Examples
+--------
+>>> import tempfile, pathlib
+>>> layers = MonitoringLayers((0.0,), (np.array([3, 7]),), np.array([0.5]), [np.array([0.5, 0.5])])
+>>> path = save_layers(layers, pathlib.Path(tempfile.mkdtemp()) / "layers.npz")
+>>> again = load_layers(path)
+>>> again.heights, again.ids[0].tolist(), again.last_y[0].tolist()
+((0.0,), [3, 7], [0.5, 0.5])
 """
 from __future__ import annotations
 
@@ -18,9 +31,38 @@ LAYER_HEIGHTS = (0.0, 0.1, 0.2, 0.3, 0.4)
 
 @dataclass(frozen=True)
 class MonitoringLayers:
+    """Tracked disk IDs per layer (sorted), their mean elevation at the start (m), and the
+    elevation each tracked disk was last seen at (m; updated in place by
+    :func:`layer_settlement`)."""
+
     heights: tuple[float, ...]
     ids: tuple[np.ndarray, ...]
     initial_mean_y: np.ndarray
+    last_y: list
+
+
+def save_layers(layers: MonitoringLayers, path) -> "pathlib.Path":
+    """Write the layers to ``path`` (.npz, replaced atomically)."""
+    import pathlib
+
+    from coupling.output_atomic import atomic_path
+
+    path = pathlib.Path(path)
+    arrays = {"heights": np.asarray(layers.heights, dtype=float), "initial_mean_y": layers.initial_mean_y}
+    for k, (ids, last) in enumerate(zip(layers.ids, layers.last_y)):
+        arrays[f"ids_{k}"], arrays[f"last_y_{k}"] = ids, last
+    with atomic_path(path) as tmp:
+        with open(tmp, "wb") as fh:
+            np.savez(fh, **arrays)
+    return path
+
+
+def load_layers(path) -> MonitoringLayers:
+    with np.load(path) as data:
+        count = len(data["heights"])
+        return MonitoringLayers(tuple(float(h) for h in data["heights"]),
+                                tuple(data[f"ids_{k}"] for k in range(count)), data["initial_mean_y"].copy(),
+                                [data[f"last_y_{k}"].copy() for k in range(count)])
 
 
 def _local(lmp):
@@ -38,7 +80,7 @@ def pick_layers(lmp, config: StrataConfig, comm=None, heights=LAYER_HEIGHTS) -> 
     crown = ring.cy + ring.radius
     ids, xy = _local(lmp)
     ids, xy = _allgather(comm, ids), _allgather(comm, xy)
-    kept_heights, chosen, means = [], [], []
+    kept_heights, chosen, means, last = [], [], [], []
     for h in heights:
         level = crown + max(h, d_max)
         if level > config.domain.height - d_max:
@@ -46,20 +88,25 @@ def pick_layers(lmp, config: StrataConfig, comm=None, heights=LAYER_HEIGHTS) -> 
         near = (np.abs(xy[:, 1] - level) < d_max / 2) & (np.abs(xy[:, 0] - ring.cx) < ring.radius)
         if near.sum() == 0:
             continue
+        order = np.argsort(ids[near])
         kept_heights.append(h)
-        chosen.append(np.sort(ids[near]))
+        chosen.append(ids[near][order])
         means.append(xy[near, 1].mean())
-    return MonitoringLayers(tuple(kept_heights), tuple(chosen), np.array(means))
+        last.append(xy[near, 1][order].copy())
+    return MonitoringLayers(tuple(kept_heights), tuple(chosen), np.array(means), last)
 
 
 def layer_settlement(lmp, layers: MonitoringLayers, comm=None) -> np.ndarray:
-    """Settlement (m, positive downwards) of each layer now (a collective call)."""
+    """Settlement (m, positive downwards) of each layer now (a collective call).
+
+    Updates ``layers.last_y`` with the elevations of the tracked disks still present.
+    """
     ids, xy = _local(lmp)
-    sums = np.zeros((len(layers.ids), 2))
+    settlement = np.zeros(len(layers.ids))
     for k, tracked in enumerate(layers.ids):
         inside = np.isin(ids, tracked, assume_unique=True)
-        sums[k] = xy[inside, 1].sum(), inside.sum()
-    if comm is not None and comm.size > 1:
-        sums = comm.allreduce(sums)
-    with np.errstate(invalid="ignore"):
-        return layers.initial_mean_y - sums[:, 0] / sums[:, 1]
+        seen_ids, seen_y = _allgather(comm, ids[inside]), _allgather(comm, xy[inside, 1])
+        where = np.searchsorted(tracked, seen_ids)
+        layers.last_y[k][where] = seen_y
+        settlement[k] = layers.initial_mean_y[k] - layers.last_y[k].mean()
+    return settlement

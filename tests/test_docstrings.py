@@ -8,7 +8,7 @@ MODULES = ["coupling.grid", "coupling.tunnel", "coupling.plugin", "coupling.disk
            "coupling.permeability", "coupling.cells", "coupling.tomlio", "coupling.strata.config",
            "coupling.strata.packing", "coupling.strata.sectors", "coupling.output_series",
            "coupling.output_snapshots", "coupling.output_vtk", "coupling.study_config", "coupling.summary",
-           "coupling.sweep", "coupling.sweep_figure", "coupling.output_network"]
+           "coupling.sweep", "coupling.sweep_figure", "coupling.output_network", "coupling.monitor"]
 MODULES += ["structural"] + ["structural." + m for m in (
     "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history")]
