@@ -122,7 +122,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     benchmarks of one engine's settings).
     """
     from coupling.engines import open_engine
-    from coupling.monitor import layer_settlement, pick_layers
+    from coupling.monitor import layer_settlement, load_layers, pick_layers
     from coupling.run_outputs import RunOutputs
     from coupling.strata.bed import build_bed
     from coupling.strata.sectors import sector_loads
@@ -138,12 +138,14 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
 
     state = CouplingState()
     start_file = bed.at_rest
+    saved_layers = None
     if resume:
         if not (out / STATE).is_file():
             raise FileNotFoundError(f"--resume: no checkpoint in {out} ({STATE} missing)")
         saved = json.loads((out / STATE).read_text())
         start_file = out / saved.pop("restart")
         saved_engine = saved.pop("engine", "lammps")
+        saved_layers = saved.pop("layers", None)
         if saved_engine != config.engine:
             raise ValueError(f"--resume: the checkpoint in {out} was written by engine {saved_engine!r}, "
                              f"but the config asks for engine = {config.engine!r}")
@@ -153,7 +155,10 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                          resume=resume, opened=state.opened, comm=comm, **(engine_options or {}))
     outputs = None
     try:
-        layers = pick_layers(engine.monitor_view(), config.strata, comm)
+        # The layers are picked once, on the bed at rest; a resumed run goes on measuring
+        # from the same disks and the elevations they were last seen at.
+        layers = (load_layers(out / saved_layers) if saved_layers
+                  else pick_layers(engine.monitor_view(), config.strata, comm))
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None)
         steps = config.steps_per_interval
@@ -212,7 +217,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                     opened=int(state.opened)))
                 state.rows += 1
             if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
-                _checkpoint(engine, out, state, rank, comm)
+                _checkpoint(engine, out, state, rank, comm, layers)
             if rank == 0:
                 bar.update()
                 rate = bar.format_dict.get("rate") or 0.0
@@ -258,18 +263,22 @@ def _snapshot(engine, outputs, state, porosity, conductivity, flow) -> None:
                                                        head_m=head, pore_pressure_pa=pressure), contacts)
 
 
-def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm) -> None:
+def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm, layers) -> None:
     """A restart named by its interval, then the coupling state that points at it.
 
     The state file is replaced last, so a kill at any moment leaves a state file whose
     restart exists and matches it; older restarts are removed only after that.
     """
+    from coupling.monitor import save_layers
+
     name = f"checkpoint.{state.interval}.restart"
+    layers_name = f"checkpoint.{state.interval}.layers.npz"
     engine.checkpoint(out / name)
     if rank == 0:
-        write_json_atomic(out / STATE, dict(asdict(state), restart=name, engine=engine.name))
-        for old in out.glob("checkpoint.*.restart"):
-            if old.name != name:
+        save_layers(layers, out / layers_name)
+        write_json_atomic(out / STATE, dict(asdict(state), restart=name, layers=layers_name, engine=engine.name))
+        for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz")]:
+            if old.name not in (name, layers_name):
                 old.unlink()
     if comm is not None:
         comm.Barrier()

@@ -106,6 +106,10 @@ def test_resume_matches_the_uninterrupted_run(open_run, tiny, bed_cache, tmp_pat
     # After it, the restart rebuilds neighbour lists in another order, so sums round
     # differently; the first interval after it agrees to 1e-6 (relative, inrush mass).
     np.testing.assert_allclose(b["inrush_mass_kg_per_m"][5], a["inrush_mass_kg_per_m"][5], rtol=1e-6, atol=1e-9)
+    # The monitoring layers go on from the same disks and the same start, not from zero
+    # (1.53 mm here); positions have drifted by a few micrometres in that interval (0.2 %).
+    np.testing.assert_allclose(b["layer_settlement_m"][5], a["layer_settlement_m"][5], rtol=0.01)
+    assert a["layer_settlement_m"][5, 0] > 1e-4
 
 
 @pytest.mark.mpi
