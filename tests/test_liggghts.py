@@ -1,0 +1,294 @@
+"""The LIGGGHTS engine: drag, porosity, errors, and the same coupled run as on LAMMPS.
+
+The tests that run LIGGGHTS are skipped when libliggghts.so is not installed (Debian: apt-get install liggghts libliggghts-dev).
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import pathlib
+
+import numpy as np
+import pytest
+
+from coupling.engines.liggghts_library import library_path
+
+needs_liggghts = pytest.mark.skipif(library_path() is None, reason="libliggghts.so not installed "
+                                    "(apt-get install -y liggghts libliggghts-dev)")
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+GAMMA_W = 9810.0
+
+
+@pytest.fixture(scope="module")
+def tiny():
+    from coupling.run_config import load_run_config
+
+    return load_run_config(EXAMPLES / "tiny.toml")
+
+
+def with_coupling(config, **changes):
+    return dataclasses.replace(config, coupling=dataclasses.replace(config.coupling, **changes))
+
+
+def with_strata(config, section, **changes):
+    strata = config.strata
+    return dataclasses.replace(config, strata=dataclasses.replace(
+        strata, **{section: dataclasses.replace(getattr(strata, section), **changes)}))
+
+
+def one_disk(x, y, radius, density):
+    return {"id": np.array([1]), "x": np.array([[x, y, 0.0]]), "v": np.zeros((1, 3)),
+            "omega": np.zeros((1, 3)), "radius": np.array([radius]),
+            "rmass": np.array([density * math.pi * radius ** 2])}
+
+
+@needs_liggghts
+def test_single_disk_drag_is_volume_times_gamma_w_times_gradient(tiny, tmp_path):
+    from coupling.engines.liggghts import LiggghtsEngine
+    from coupling.leakage import flow_setup
+
+    # No local damping, so the disk's horizontal motion is the drag's alone.
+    config = with_strata(tiny, "contacts", damping=0.0)
+    grid = flow_setup(config, 0.2).grid
+    gradient = 0.7                                 # hydraulic gradient i, towards -x
+    x, y = grid.centres()
+    pressure = GAMMA_W * (config.water_table - y) + GAMMA_W * gradient * x
+    radius, density = 0.002, config.strata.particles.density
+    engine = LiggghtsEngine.from_disks(config, grid, tmp_path, one_disk(0.03, 0.10, radius, density))
+    try:
+        engine.set_pressure(pressure)
+        steps = 2000
+        engine.advance(steps)
+        vx = engine.atoms["v"][0, 0]
+        drag_x, _, outside = engine.drag_totals()
+    finally:
+        engine.close()
+    force = -math.pi * radius ** 2 * GAMMA_W * gradient   # V gamma_w i per metre, down the gradient
+    mass = density * math.pi * radius ** 2
+    assert drag_x == pytest.approx(force, rel=1e-9)
+    assert outside == 0
+    assert vx == pytest.approx(force / mass * steps * config.timestep, rel=1e-6)
+
+
+def test_numpy_solid_fraction_and_seepage_force_match_the_plugin():
+    # The LIGGGHTS engine's porosity and drag are numpy versions of fix darcy/drag's C++:
+    # the same disks and pressure grid must give the same numbers.
+    import lammps
+
+    from coupling.engines.darcy_numpy import seepage_force, solid_fraction
+    from coupling.grid import CellGrid
+    from coupling.plugin import DarcyDragFix, load_plugin
+
+    rng = np.random.default_rng(7)
+    n = 300
+    x, y = rng.uniform(0.0, 0.1, n), rng.uniform(0.0, 0.08, n)
+    r = rng.uniform(0.001, 0.004, n)
+    grid = CellGrid(x0=0.0, y0=0.0, dx=0.01, dy=0.01, nx=10, ny=8)
+    pressure = rng.uniform(0.0, 1000.0, grid.shape)
+    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
+    try:
+        library = load_plugin(lmp)
+        lmp.commands_string("units si\ndimension 2\natom_style sphere\nboundary f f p\natom_modify map array\n"
+                            "region box block -0.01 0.11 -0.01 0.09 -0.5 0.5\ncreate_box 1 box")
+        for k in range(n):
+            lmp.command(f"create_atoms 1 single {x[k]} {y[k]} 0.0")
+            lmp.command(f"set atom {k + 1} diameter {2 * r[k]}")
+        lmp.command("fix water all darcy/drag 0 0 0.01 0.01 10 8")
+        fix = DarcyDragFix.attach(lmp, library, "water")
+        plugin_solid = fix.solid_fraction()
+        fix.set_pressure(pressure)
+        lmp.command("run 0")
+        count = lmp.extract_global("nlocal")
+        order = np.argsort(lmp.numpy.extract_atom("id")[:count])
+        plugin_force = np.array(lmp.numpy.extract_atom("f")[:count, :2])[order]
+    finally:
+        lmp.close()
+    np.testing.assert_allclose(solid_fraction(grid, x, y, r), plugin_solid, rtol=0, atol=1e-12)
+    fx, fy = seepage_force(grid, pressure, x, y, r)
+    scale = np.abs(plugin_force).max()
+    np.testing.assert_allclose(np.column_stack([fx, fy]), plugin_force, rtol=0, atol=1e-12 * scale)
+
+
+@needs_liggghts
+def test_a_liggghts_error_is_a_python_exception_and_the_log_stays(tmp_path):
+    from coupling.engines.liggghts_process import LiggghtsError, LiggghtsProcess
+
+    process = LiggghtsProcess(tmp_path / "log.liggghts")
+    try:
+        process.commands("units si\natom_style granular")
+        with pytest.raises(LiggghtsError, match="Invalid pair style"):
+            process.commands("pair_style no_such_style")
+        # The child is gone; later calls say so instead of hanging.
+        with pytest.raises(LiggghtsError):
+            process.ping()
+    finally:
+        process.close()
+    # LIGGGHTS writes a few stray bytes after its message: read bytes, not text.
+    assert b"ERROR: Invalid pair style" in (tmp_path / "log.liggghts").read_bytes()
+
+
+@needs_liggghts
+def test_liggghts_refuses_bonds_and_mpi_ranks(tiny, tmp_path):
+    from coupling.engines.liggghts import LiggghtsEngine
+    from coupling.leakage import flow_setup
+
+    bonded = with_strata(tiny, "bonds", enabled=True)
+    with pytest.raises(ValueError, match="strata.bonds.enabled"):
+        LiggghtsEngine.from_disks(bonded, flow_setup(tiny, 0.2).grid, tmp_path, one_disk(0.03, 0.1, 0.002, 2700))
+
+    class TwoRanks:
+        size = 2
+
+    with pytest.raises(ValueError, match="serially"):
+        LiggghtsEngine.start(config=tiny, setup=None, bed=None, out=tmp_path, start_file=None, resume=False,
+                             comm=TwoRanks())
+
+
+def run_both(config, bed_cache, tmp_path, intervals, **liggghts_options):
+    from coupling.leakage import run_leakage
+    from coupling.output import read_time_series
+
+    series = {}
+    for engine in ("lammps", "liggghts"):
+        out = tmp_path / engine
+        run_leakage(with_coupling(config, engine=engine), out, cache=bed_cache, progress=False,
+                    stop_after=intervals, engine_options=liggghts_options if engine == "liggghts" else None)
+        series[engine] = read_time_series(out / "series.h5")
+    return series["lammps"], series["liggghts"]
+
+
+@needs_liggghts
+def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
+    # The bed at rest behind a closed wall: the same disks, contact law, drag and wall on
+    # both engines; LIGGGHTS starts without the tangential contact history (lost in the
+    # hand-over), so the loads settle a little differently. Measured over 3 intervals:
+    # crown +13 %, ring total -7 %, drag equal to rounding.
+    closed = with_strata(tiny, "opening", open_time=10.0)
+    lammps_run, liggghts_run = run_both(closed, bed_cache, tmp_path, intervals=3)
+    crown_l, crown_g = lammps_run["sector_pressure_kpa"][:, 0], liggghts_run["sector_pressure_kpa"][:, 0]
+    assert crown_g.mean() == pytest.approx(crown_l.mean(), rel=0.2)
+    total_l = lammps_run["sector_pressure_kpa"].sum(axis=1).mean()
+    total_g = liggghts_run["sector_pressure_kpa"].sum(axis=1).mean()
+    assert total_g == pytest.approx(total_l, rel=0.15)
+    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"], rtol=1e-6)
+    assert np.all(liggghts_run["inrush_count"] == 0)
+
+
+@needs_liggghts
+@pytest.mark.long
+def test_open_leak_inrush_and_crown_load_agree_between_engines(tiny, bed_cache, tmp_path):
+    # The tiny example's leak over its 10 intervals. The engines' openings differ at their
+    # ends (LAMMPS: region union with a pocket; LIGGGHTS: mesh edges, on which disks lodge),
+    # and LIGGGHTS does not damp spins, so the agreement is loose: measured inrush
+    # 0.59 (LAMMPS) vs 0.23 kg/m (LIGGGHTS; 0.29-0.31 with other drag refresh periods),
+    # crown load 0.46 vs 0.80 kPa on average over the run.
+    lammps_run, liggghts_run = run_both(tiny, bed_cache, tmp_path, intervals=10)
+    inrush_l, inrush_g = lammps_run["inrush_mass_kg_per_m"][-1], liggghts_run["inrush_mass_kg_per_m"][-1]
+    assert inrush_l > 0 and inrush_g > 0
+    assert 1 / 4 < inrush_g / inrush_l < 4
+    crown_l = lammps_run["sector_pressure_kpa"][:, 0].mean()
+    crown_g = liggghts_run["sector_pressure_kpa"][:, 0].mean()
+    assert 1 / 2.5 < crown_g / crown_l < 2.5
+
+
+@pytest.mark.parametrize("name", ["coupling.engines.darcy_numpy", "coupling.engines.ring_mesh",
+                                  "coupling.engines.liggghts_process"])
+def test_engine_docstring_examples(name):
+    # tests/test_docstrings.py lists the other modules; these run here.
+    import doctest
+    import importlib
+
+    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
+
+
+@needs_liggghts
+def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cache, tmp_path):
+    # The LIGGGHTS engine refreshes the drag every hundredth of an interval; in between, a
+    # disk carries the force of where it was. Measured on the tiny leak, three intervals
+    # after the opening: the held force is off by 6e-5 (RMS over disks, relative) after
+    # one refresh period, 6e-4 after ten, 0.26 after a whole interval. On the run's outcome
+    # (10 intervals, inrush mass): refresh every step 0.31 kg/m, every hundredth of an
+    # interval 0.23, once per interval 0.29, LAMMPS engine 0.59: the staleness is lost in
+    # the granular flow's scatter, the engines' differences are not.
+    from coupling.engines import open_engine
+    from coupling.engines.darcy_numpy import seepage_force
+    from coupling.leakage import cell_fields, flow_setup, solve_flow
+    from coupling.strata.bed import build_bed
+
+    bed = build_bed(tiny.strata, bed_cache)
+    setup = flow_setup(tiny, bed.porosity)
+    (tmp_path / "dumps").mkdir()
+    engine = open_engine("liggghts", config=tiny, setup=setup, bed=bed, out=tmp_path, start_file=bed.at_rest,
+                         resume=False)
+    errors = {}
+    try:
+        engine.open_wall()
+        for _ in range(3):
+            _, conductivity = cell_fields(setup, engine.solid_fraction())
+            _, pressure = solve_flow(setup, conductivity, True, "direct")
+            engine.set_pressure(pressure)
+            engine.advance(tiny.steps_per_interval)
+        for steps in (engine.drag_every, tiny.steps_per_interval):
+            engine.set_pressure(pressure)
+            held = np.column_stack([engine.process.fix_vector_atom("drag_x"), engine.process.fix_vector_atom("drag_y")])
+            engine.process.commands([f"run {steps} pre no post no"])
+            atoms = engine.process.atoms("x", "radius")
+            fresh = np.column_stack(seepage_force(setup.grid, pressure, atoms["x"][:, 0], atoms["x"][:, 1],
+                                                  atoms["radius"]))
+            assert held.shape == fresh.shape, "no disk may leave during the measurement"
+            errors[steps] = np.linalg.norm(held - fresh) / np.linalg.norm(fresh)
+    finally:
+        engine.close()
+    assert errors[engine.drag_every] < 1e-3
+    assert errors[tiny.steps_per_interval] > 10 * errors[engine.drag_every]
+
+
+@needs_liggghts
+def test_force_chains_of_the_bed_match_the_lammps_contact_records(tiny, bed_cache, tmp_path):
+    # On the bed as handed over (the same positions), the LIGGGHTS engine's pairs and
+    # normal forces (kn * overlap) are the LAMMPS pair style's own contact records.
+    from coupling.engines import open_engine
+    from coupling.leakage import flow_setup
+    from coupling.strata.bed import build_bed
+
+    bed = build_bed(tiny.strata, bed_cache)
+    setup = flow_setup(tiny, bed.porosity)
+    forces = {}
+    for name in ("lammps", "liggghts"):
+        out = tmp_path / name
+        (out / "dumps").mkdir(parents=True)
+        engine = open_engine(name, config=tiny, setup=setup, bed=bed, out=out, start_file=bed.at_rest, resume=False)
+        try:
+            chains = engine.contacts()[0]
+        finally:
+            engine.close()
+        forces[name] = {(int(i), int(j)): fn for i, j, fn in zip(chains["i"], chains["j"], chains["fn"])}
+    assert len(forces["lammps"]) > 1000
+    assert forces["liggghts"].keys() == forces["lammps"].keys()
+    pairs = sorted(forces["lammps"])
+    np.testing.assert_allclose([forces["liggghts"][p] for p in pairs], [forces["lammps"][p] for p in pairs],
+                               rtol=1e-9)
+
+
+@needs_liggghts
+@pytest.mark.long
+def test_liggghts_run_resumes_from_its_checkpoint(tiny, bed_cache, tmp_path):
+    # The checkpoint holds the disks, not LIGGGHTS's contact history, so the resumed run
+    # is not bit-identical to an uninterrupted one: checked are the continuity of the
+    # series and the counts, and that another engine may not resume it.
+    from coupling.leakage import run_leakage
+    from coupling.output import read_time_series
+
+    config = with_coupling(tiny, engine="liggghts", duration=0.06, checkpoint_every=2, snapshot_every=2)
+    first = run_leakage(config, tmp_path, cache=bed_cache, progress=False, stop_after=4)
+    state = run_leakage(config, tmp_path, cache=bed_cache, progress=False, resume=True)
+    series = read_time_series(tmp_path / "series.h5")
+    assert first.interval == 4 and state.interval == 6 and series.rows == 6
+    np.testing.assert_allclose(series["time_s"], np.arange(1, 7) * config.steps_per_interval * config.timestep)
+    assert np.all(np.diff(series["inrush_count"]) >= 0) and state.inrush_count == series["inrush_count"][-1]
+    steps = sorted(int(p.name.split(".")[1]) for p in (tmp_path / "dumps").glob("atoms.*.dump"))
+    assert steps == [k * 2 * config.steps_per_interval for k in range(4)]
+    with pytest.raises(ValueError, match="written by engine 'liggghts'"):
+        run_leakage(with_coupling(config, engine="lammps"), tmp_path, cache=bed_cache, progress=False, resume=True)
