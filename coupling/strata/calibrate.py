@@ -51,7 +51,7 @@ class BiaxialSettings:
     rate 0.1/s keeps the inertial number below 5e-4 for 2.5 to 5 mm disks at 2 kPa. The
     servo's ``modulus`` (1e6 Pa) is well below the bonded cell's stiffness (about 3e7 Pa:
     13 kPa of deviator at 0.04 % strain): the lower it is, the closer the servo follows the
-    dilation (with 1e6 Pa it held sigma3 within 0.5 kPa of its target).
+    dilation (with 1e6 Pa it held sigma3 within 0.6 kPa of its target).
     """
 
     cell: float = 0.1
