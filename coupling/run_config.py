@@ -12,7 +12,7 @@ TOML layout (units in the key names; every key optional, unknown keys refused)::
     [coupling]           interval_s, duration_s, cell_mm, soil, water_table_mm, flow_method,
                          snapshot_every, checkpoint_every (both in coupling intervals),
                          timestep_s, max_speed_m_s, engine ("lammps" or "liggghts": the DEM code
-                         that runs the strata stage, see coupling/engines)
+                         that runs the strata stage, see coupling/engines), liggghts_cohesion_J_m3
 """
 from __future__ import annotations
 
@@ -38,7 +38,9 @@ class CouplingSettings:
     measured conductivity the bed's initial porosity maps to (Kozeny-Carman is calibrated on
     the consolidated bed's measured area porosity, converted to 3D). ``water_table``: elevation (m; None: the strata top). ``snapshot_every`` and
     ``checkpoint_every``: in intervals. ``timestep``: None picks a fifth of sqrt(m_min/k).
-    ``max_speed``: a disk faster than this stops the run as unstable (m/s). ``engine``: the
+    ``max_speed``: a disk faster than this stops the run as unstable (m/s).
+    ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
+    between disks, engine liggghts only (0: none). ``engine``: the
     DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
     """
 
@@ -53,6 +55,7 @@ class CouplingSettings:
     timestep: float | None = None
     max_speed: float = 20.0
     engine: str = "lammps"
+    liggghts_cohesion: float = 0.0
 
     def __post_init__(self) -> None:
         checks = [
@@ -68,6 +71,11 @@ class CouplingSettings:
              "'direct' or 'amg'"),
             ("coupling.max_speed_m_s", self.max_speed, self.max_speed > 0, "> 0 m/s"),
             ("coupling.engine", self.engine, self.engine in ENGINES, " or ".join(repr(e) for e in ENGINES)),
+            ("coupling.liggghts_cohesion_J_m3", self.liggghts_cohesion,
+             isinstance(self.liggghts_cohesion, (int, float)) and self.liggghts_cohesion >= 0, ">= 0 J/m^3"),
+            ("coupling.liggghts_cohesion_J_m3", self.liggghts_cohesion,
+             self.liggghts_cohesion == 0 or self.engine == "liggghts",
+             "0 unless coupling.engine = 'liggghts' (the LAMMPS engine's cohesion is its bonds)"),
         ]
         for name, value, ok, allowed in checks:
             if not ok:
@@ -135,6 +143,7 @@ COUPLING_KEYS = {
     "water_table_mm": ("water_table", 1e-3), "snapshot_every": ("snapshot_every", None),
     "checkpoint_every": ("checkpoint_every", None), "flow_method": ("flow_method", None),
     "timestep_s": ("timestep", 1.0), "max_speed_m_s": ("max_speed", 1.0), "engine": ("engine", None),
+    "liggghts_cohesion_J_m3": ("liggghts_cohesion", 1.0),
 }
 
 

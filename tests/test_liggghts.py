@@ -292,3 +292,23 @@ def test_liggghts_run_resumes_from_its_checkpoint(tiny, bed_cache, tmp_path):
     assert steps == [k * 2 * config.steps_per_interval for k in range(4)]
     with pytest.raises(ValueError, match="written by engine 'liggghts'"):
         run_leakage(with_coupling(config, engine="lammps"), tmp_path, cache=bed_cache, progress=False, resume=True)
+
+
+@needs_liggghts
+def test_sjkr_cohesion_acts_between_the_disks(tiny, bed_cache, tmp_path):
+    # What LIGGGHTS offers instead of bonds, as its own key (the LAMMPS engine refuses it).
+    # sjkr pulls with k A, A ~ pi R delta, against the spring's kn delta, so k must be of
+    # order kn / (pi R) (here 3e10 J/m^3) to matter; 5e9 is a sixth of that. Over the tiny
+    # leak's 10 intervals the same 7 disks are lost with and without it (measured), so what
+    # is checked is that the forces change: the wall loads differ.
+    from coupling.leakage import run_leakage
+    from coupling.output import read_time_series
+
+    config = with_coupling(tiny, engine="liggghts", duration=0.1, snapshot_every=10, checkpoint_every=10)
+    run_leakage(config, tmp_path / "loose", cache=bed_cache, progress=False)
+    run_leakage(with_coupling(config, liggghts_cohesion=5e9), tmp_path / "sticky", cache=bed_cache, progress=False)
+    loose, sticky = (np.asarray(read_time_series(tmp_path / name / "series.h5")["sector_pressure_kpa"])
+                     for name in ("loose", "sticky"))
+    assert np.all(np.isfinite(sticky)) and np.abs(sticky - loose).max() > 0.01 * np.abs(loose).max()
+    with pytest.raises(ValueError, match="liggghts_cohesion_J_m3"):
+        with_coupling(tiny, liggghts_cohesion=1e5)

@@ -27,9 +27,12 @@ How the LAMMPS engine's pieces map (decks in ``lammps_inputs/liggghts/``):
   disk centre's projection on the ring. There is no pocket behind the opening: disks
   fall freely into the tunnel until they are removed.
 * bonds: none (LIGGGHTS public has no bonded-particle model). A config with
-  ``strata.bonds.enabled = true`` is refused; LIGGGHTS's sjkr cohesion (an attraction
-  only while disks touch, no tensile strength across a gap) is a different law and is
-  not offered as a stand-in.
+  ``strata.bonds.enabled = true`` is refused. What LIGGGHTS has is offered instead, as
+  its own key: ``[coupling] liggghts_cohesion_J_m3`` turns on sjkr cohesion between
+  disks, an attraction k A with k the cohesion energy density and A the contact area of
+  the overlapping spheres (LIGGGHTS's 3D formula). It acts only while disks overlap and
+  has no strength of its own: unlike a contact bond it never breaks, it just lets go
+  once the disks part, and it does not hold a pair against shear beyond friction.
 * force chains (snapshots): the pairs that overlap, ``fn = kn * overlap``; no shear force.
 * checkpoints: the disks (ids, positions, velocities, spins, radii, densities) in an
   ``.npz``; a resumed run restarts the contact history from zero.
@@ -321,7 +324,9 @@ def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, firs
     names = ("width", "kn", "ks", "friction", "wall_kn", "wall_ks", "wall_friction", "damping", "skin",
              "tunnel_cx", "tunnel_cy")
     model = model_variables(strata)
+    ced = config.coupling.liggghts_cohesion
     return dict({k: model[k] for k in names}, data=data, dt=config.timestep, ring_stl=stl,
+                cohesion="sjkr" if ced > 0 else "off", cohesion_energy_density=ced,
                 inrush_r=inrush_radius(config), first_step=first_step,
                 dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
                 thermo_every=steps * config.coupling.snapshot_every)
