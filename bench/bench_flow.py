@@ -90,10 +90,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--max-cells", type=int, default=None, help="skip sizes with more cells")
+    parser.add_argument("--min-cells", type=int, default=None, help="skip sizes with fewer cells")
     args = parser.parse_args()
     table = {"pyamg": getattr(pyamg, "__version__", None), "repeats": args.repeats, "sizes": {}}
     for nx, ny in SIZES:
         if args.max_cells is not None and nx * ny > args.max_cells:
+            continue
+        if args.min_cells is not None and nx * ny < args.min_cells:
             continue
         table["sizes"][f"{nx}x{ny}"] = {key: (float(f"{value:.4g}") if isinstance(value, float) else value)
                                         for key, value in bench_size(nx, ny, args.repeats).items()}

@@ -117,7 +117,7 @@ def throughput_rows(s: dict) -> list[str]:
                               f"dt {bed['timestep_s']:.3g} s; granular: no plugin, no drag or damping fix"]))
     if "bonded" in s and "error" not in s["bonded"]:
         v = s["bonded"]["atom_steps_per_cpu_second"]
-        rows.append(_row(["atom-steps/s per core, touching lattice 20k",
+        rows.append(_row([f"atom-steps/s per core, touching lattice, {s['bonded']['atoms']} disks",
                           f"bonded {rate(v['touching/contactbond_bonded'])}, LAMMPS pair granular "
                           f"{rate(v['touching/granular_newton_on'])}", "-",
                           f"ratio {spread(s['bonded']['speed_bonded_over_granular_newton_on']['cpu'])}",

@@ -56,6 +56,7 @@ def cost_model_markdown(results: dict) -> tuple[dict, str]:
     if throughput is None:
         lines.append("No throughput measured (the polydisperse section did not run): no estimate.")
         return model, "\n".join(lines) + "\n"
+    fine_atoms = results["sections"]["polydisperse"]["beds"]["fine"]["atoms"]
     atom_steps = paper["disks"] * paper["leakage_steps"]
     build_atom_steps = paper["disks"] * paper["bed_build_steps_max"]
     # The coupling's share, measured on a 14k bed at 2,700 steps per interval, only shrinks at
@@ -100,7 +101,7 @@ def cost_model_markdown(results: dict) -> tuple[dict, str]:
         "mpiexec -n 64 cavein run examples/paper.toml --out runs/paper --resume       # after a time limit",
         "```",
         "",
-        "What this does not know: the throughput is one core's, measured on about 8,000 disks on a",
+        f"What this does not know: the throughput is one core's, measured on {fine_atoms:,} disks on a",
         "shared 2-core machine; scaling past 2 ranks was not measured here. Short-range granular",
         "LAMMPS runs keep their per-core speed while each rank holds a few thousand disks; below that",
         "communication dominates, so 256 ranks (under 1,000 disks each) will fall well short of the",

@@ -1,0 +1,93 @@
+"""Where a leakage step's "Modify" time goes: the cost of each fix, by leaving it out.
+
+LAMMPS' timing breakdown puts every fix into one "Modify" line. Here one process holds one
+instance per case, all set up as ``run_leakage`` sets up the preset (bench_coupled's
+``start``: bed at rest, ``strata_leak.in``, wall open, fix darcy/drag with a solved field);
+each case then removes one fix (``unfix``) and timed blocks of steps alternate over the cases
+in rotating order. A fix's cost is the per-repeat CPU time of the full case minus that of the
+case without it, per atom-step (ns). The cases without a fix are not runs one would make
+(without the walls disks leave the box): blocks are short, and each case restarts from the
+same state only once, so what a fix costs is read before the state drifts far.
+
+    python bench/bench_fixes.py [--config examples/quick.toml] [--cache DIR] [--steps 300] [--repeats 5]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+import statistics
+import sys
+import tempfile
+import time
+
+HERE = pathlib.Path(__file__).resolve().parent
+sys.path.insert(0, str(HERE))
+
+QUICK = HERE.parent / "examples" / "quick.toml"
+# The fixes of strata_leak.in (and the files it includes) that act every step.
+FIXES = ("water", "local_damping", "tunnel_wall", "box_sides", "box_floor", "weight", "flat", "inrush")
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--config", type=pathlib.Path, default=QUICK)
+    parser.add_argument("--cache", type=pathlib.Path, default=pathlib.Path("/tmp/cavein-bench-beds"))
+    parser.add_argument("--steps", type=int, default=300, help="steps per timed block")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--out", type=pathlib.Path, default=None)
+    args = parser.parse_args()
+    if args.steps < 10 or args.repeats < 2:
+        parser.error(f"--steps {args.steps} (>= 10), --repeats {args.repeats} (>= 2)")
+
+    import coupling  # noqa: F401  (loads libmpi)
+
+    from bench_coupled import start
+    from coupling.leakage import flow_setup
+    from coupling.run_config import load_run_config
+    from coupling.strata.bed import build_bed
+
+    config = load_run_config(args.config)
+    bed = build_bed(config.strata, args.cache.resolve())
+    setup = flow_setup(config, bed.porosity)
+    scratch = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-fixes-"))
+    cases = ("all",) + FIXES
+    instances = {}
+    for case in cases:
+        lmp, _ = start(config, bed, setup, None, scratch / f"{case}.log", scratch)
+        if case != "all":
+            lmp.command(f"unfix {case}")
+            lmp.command("run 0 post no")
+        instances[case] = lmp
+    atoms = int(instances["all"].get_natoms())
+    cpu = {case: [] for case in cases}
+    for repeat in range(args.repeats):
+        shift = repeat % len(cases)
+        for case in (cases[shift:] + cases[:shift])[:: 1 if repeat % 2 == 0 else -1]:
+            c0 = time.process_time()
+            instances[case].command(f"run {args.steps} pre no post no")
+            cpu[case].append(time.process_time() - c0)
+    for lmp in instances.values():
+        lmp.close()
+    per_atom_step = 1e9 / (atoms * args.steps)
+
+    def cost(case):
+        values = [(a - b) * per_atom_step for a, b in zip(cpu["all"], cpu[case])]
+        return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+    report = {
+        "benchmark": f"cost of each fix of a leakage step ({args.config.name}), by leaving it out",
+        "atoms": atoms, "steps_per_block": args.steps, "blocks_per_case": args.repeats,
+        "all_fixes_ns_per_atom_step": {"median": statistics.median(cpu["all"]) * per_atom_step,
+                                       "min": min(cpu["all"]) * per_atom_step,
+                                       "max": max(cpu["all"]) * per_atom_step},
+        "fix_cost_ns_per_atom_step": {case: cost(case) for case in FIXES},
+    }
+    text = json.dumps(report, indent=2)
+    print(text)
+    if args.out:
+        args.out.write_text(text + "\n")
+
+
+if __name__ == "__main__":
+    main()
