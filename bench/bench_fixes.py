@@ -9,6 +9,11 @@ case without it, per atom-step (ns). The cases without a fix are not runs one wo
 (without the walls disks leave the box): blocks are short, and each case restarts from the
 same state only once, so what a fix costs is read before the state drifts far.
 
+One more case keeps every fix but runs ``fix evaporate`` (the inrush removal) every tenth of
+an interval instead of every hundredth: each of its calls forces a neighbour-list rebuild,
+so it sets how often the lists are rebuilt. Its speed over the full case is reported, with
+the neighbour-list builds of one interval of each case.
+
     python bench/bench_fixes.py [--config examples/quick.toml] [--cache DIR] [--steps 300] [--repeats 5]
 """
 from __future__ import annotations
@@ -43,6 +48,7 @@ def main() -> None:
     import coupling  # noqa: F401  (loads libmpi)
 
     from bench_coupled import start
+    from bench_polydisperse import neighbour_stats, spread
     from coupling.leakage import flow_setup
     from coupling.run_config import load_run_config
     from coupling.strata.bed import build_bed
@@ -51,11 +57,19 @@ def main() -> None:
     bed = build_bed(config.strata, args.cache.resolve())
     setup = flow_setup(config, bed.porosity)
     scratch = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-fixes-"))
-    cases = ("all",) + FIXES
+    cases = ("all",) + FIXES + ("inrush_every_tenth",)
+    steps_per_interval = config.steps_per_interval
     instances = {}
     for case in cases:
         lmp, _ = start(config, bed, setup, None, scratch / f"{case}.log", scratch)
-        if case != "all":
+        # The deck's thermo line names fixes; thermo is off inside the blocks anyway.
+        lmp.command("thermo_style custom step")
+        if case == "inrush_every_tenth":
+            lmp.command("unfix inrush")
+            lmp.command(f"fix inrush all evaporate {max(1, steps_per_interval // 10)} 1000000000 "
+                        "tunnel_inside 4927")
+            lmp.command("run 0 post no")
+        elif case != "all":
             lmp.command(f"unfix {case}")
             lmp.command("run 0 post no")
         instances[case] = lmp
@@ -67,13 +81,13 @@ def main() -> None:
             c0 = time.process_time()
             instances[case].command(f"run {args.steps} pre no post no")
             cpu[case].append(time.process_time() - c0)
-    for lmp in instances.values():
+    for lmp in instances.values():     # one interval each, untimed, for its neighbour builds
+        lmp.command(f"run {steps_per_interval} pre no post yes")
         lmp.close()
     per_atom_step = 1e9 / (atoms * args.steps)
 
     def cost(case):
-        values = [(a - b) * per_atom_step for a, b in zip(cpu["all"], cpu[case])]
-        return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+        return spread([(a - b) * per_atom_step for a, b in zip(cpu["all"], cpu[case])])
 
     report = {
         "benchmark": f"cost of each fix of a leakage step ({args.config.name}), by leaving it out",
@@ -82,6 +96,10 @@ def main() -> None:
                                        "min": min(cpu["all"]) * per_atom_step,
                                        "max": max(cpu["all"]) * per_atom_step},
         "fix_cost_ns_per_atom_step": {case: cost(case) for case in FIXES},
+        "speed_inrush_every_tenth_over_all": spread([a / b for a, b in zip(cpu["all"], cpu["inrush_every_tenth"])]),
+        "neighbour_builds_per_interval": {case: neighbour_stats(scratch / f"{case}.log")["neighbour_builds_last_block"]
+                                          for case in ("all", "inrush", "inrush_every_tenth")},
+        "steps_per_interval": steps_per_interval,
     }
     text = json.dumps(report, indent=2)
     print(text)

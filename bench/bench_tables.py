@@ -90,6 +90,13 @@ def results_table(results: dict) -> str:
         lines.append(_row(["7. end to end, `cavein run examples/quick.toml`",
                            f"{e['wall_seconds']:.0f} s ({e['wall_seconds'] / 60:.1f} min)", "<= 600 s",
                            met(e["wall_seconds"] <= 600), note + _load(e)]))
+    if "fixes" in s and "error" not in s["fixes"]:
+        f = s["fixes"]
+        builds = f["neighbour_builds_per_interval"]
+        lines.append(_row(["profile: quick leakage step with `fix evaporate` every tenth of an interval / as now",
+                           spread(f["speed_inrush_every_tenth_over_all"]), "-", "",
+                           f"neighbour builds per interval {builds['inrush_every_tenth']} vs {builds['all']} "
+                           f"(each evaporate call forces one); {_load(f)}"]))
     lines += throughput_rows(s)
     failed = [name for name, r in s.items() if "error" in r]
     if failed:
