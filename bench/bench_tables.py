@@ -5,7 +5,7 @@ Examples
 >>> results = {"environment": {"started_utc": "t0", "cpus": 2, "loadavg_1_5_15": [4.0, 4.0, 4.0]},
 ...            "sections": {"e2e": {"wall_seconds": 480.0, "section": {"loadavg_before": [4.1, 0, 0]}}}}
 >>> print(results_table(results).splitlines()[-1])
-| 7. end to end, `cavein run examples/quick.toml` | 480 s (8.0 min) | <= 600 s | yes | bed from cache; load 4.1 |
+| 7. end to end, `cavein run examples/quick.toml` | 480 s (8.0 min) | <= 600 s | yes | no bed build in its logs; load 4.1 |
 """
 from __future__ import annotations
 
@@ -86,7 +86,7 @@ def results_table(results: dict) -> str:
     if "e2e" in s and "error" not in s["e2e"]:
         e = s["e2e"]
         build = e.get("bed_build_lammps_wall_seconds")
-        note = f"bed build {build:.0f} s of it; " if build else "bed from cache; "
+        note = f"bed build {build:.0f} s of it (LAMMPS logs); " if build else "no bed build in its logs; "
         lines.append(_row(["7. end to end, `cavein run examples/quick.toml`",
                            f"{e['wall_seconds']:.0f} s ({e['wall_seconds'] / 60:.1f} min)", "<= 600 s",
                            met(e["wall_seconds"] <= 600), note + _load(e)]))
