@@ -11,7 +11,7 @@ block ends on LAMMPS' timing breakdown, in --cache/logs.
 
 The preset's bed comes from --cache (built there on first use, serially, before any timing).
 
-    python bench/bench_parallel.py [--config examples/quick.toml] [--cache DIR] [--pairs 3] [--blocks 3]
+    python bench/bench_parallel.py [--config examples/quick.toml] [--cache DIR] [--pairs 3] [--blocks 3] [--inrush-every N]
     mpiexec -n 2 python bench/bench_parallel.py --ranks-run ...
 """
 from __future__ import annotations
@@ -51,6 +51,11 @@ def ranks_run(args) -> dict:
     log = args.cache / "logs" / f"parallel_{args.config.stem}_{comm.size}ranks_{args.tag}.log"
     lmp, _ = start(config, bed, setup, comm, log, scratch)
     steps = config.steps_per_interval
+    if args.inrush_every:
+        # Each fix evaporate call forces a neighbour rebuild (and an atom exchange between ranks).
+        lmp.command("unfix inrush")
+        lmp.command(f"fix inrush all evaporate {args.inrush_every} 1000000000 tunnel_inside 4927")
+        lmp.command("run 0 post no")
     wall, cpu = [], []
     for _ in range(args.blocks):
         comm.Barrier()
@@ -78,10 +83,14 @@ def main() -> None:
     parser.add_argument("--blocks", type=int, default=3, help="timed intervals per launch")
     parser.add_argument("--ranks-run", action="store_true", help="measure on this process's ranks")
     parser.add_argument("--tag", default="0", help="names the launch's log")
+    parser.add_argument("--inrush-every", type=int, default=None,
+                        help="steps between inrush removals (default: the deck's, a hundredth of an interval)")
     parser.add_argument("--out", type=pathlib.Path, default=None)
     args = parser.parse_args()
     if args.pairs < 1 or args.blocks < 1:
         parser.error(f"--pairs {args.pairs}, --blocks {args.blocks}: both must be >= 1")
+    if args.inrush_every is not None and args.inrush_every < 1:
+        parser.error(f"--inrush-every {args.inrush_every}: must be >= 1 step")
     args.cache = args.cache.resolve()
     args.config = args.config.resolve()
     (args.cache / "logs").mkdir(parents=True, exist_ok=True)
@@ -104,6 +113,8 @@ def main() -> None:
         for ranks in ((1, 2) if pair % 2 == 0 else (2, 1)):
             command = [sys.executable, __file__, "--ranks-run", "--config", str(args.config),
                        "--cache", str(args.cache), "--blocks", str(args.blocks), "--tag", str(pair)]
+            if args.inrush_every:
+                command += ["--inrush-every", str(args.inrush_every)]
             runs[ranks] = run_json(command, ranks)
             launches.append(runs[ranks])
         ratios.append(statistics.median(runs[1]["block_wall_seconds"])
@@ -116,6 +127,7 @@ def main() -> None:
         "speedup_2_over_1_ranks_wall": {"median": statistics.median(ratios), "min": min(ratios),
                                         "max": max(ratios), "pairs": ratios},
         "atoms": one[0]["atoms"], "steps_per_block": one[0]["steps_per_block"],
+        "inrush_every_steps": args.inrush_every or "deck default",
         "procgrid_2_ranks": two[0]["procgrid"],
         "lammps_timing_percent": {"1": one[-1]["lammps_timing_percent"], "2": two[-1]["lammps_timing_percent"]},
         "launches": launches,
