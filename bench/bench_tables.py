@@ -87,6 +87,10 @@ def results_table(results: dict) -> str:
         e = s["e2e"]
         build = e.get("bed_build_lammps_wall_seconds")
         note = f"bed build {build:.0f} s of it (LAMMPS logs); " if build else "no bed build in its logs; "
+        timings = e.get("study_timings") or {}
+        if timings.get("strata_s") is not None:
+            note += (f"strata stage (bed + leakage) {timings['strata_s']:.0f} s, ring {timings['ring_s']:.1f} s, "
+                     f"report {timings['report_s']:.0f} s; ")
         lines.append(_row(["7. end to end, `cavein run examples/quick.toml`",
                            f"{e['wall_seconds']:.0f} s ({e['wall_seconds'] / 60:.1f} min)", "<= 600 s",
                            met(e["wall_seconds"] <= 600), note + _load(e)]))
