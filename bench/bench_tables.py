@@ -58,6 +58,12 @@ def results_table(results: dict) -> str:
                            met(st["cpu"]["median"] >= 0.5), "; ".join(bonded_notes + [_load(s["strata"])])]))
     elif bonded_notes:
         lines.append(_row(["2. bonded / unbonded speed", bonded_notes[0], ">= 0.5", "", "; ".join(bonded_notes[1:])]))
+    if "liggghts" in s and "error" not in s["liggghts"]:
+        g = s["liggghts"]
+        lines.append(_row(["LIGGGHTS engine / LAMMPS engine speed, same bed (tiny example, cohesionless)",
+                           spread(g["speed_liggghts_over_lammps"]["wall"]), "-", "",
+                           f"bare LIGGGHTS (no coupling chunks) {spread(g['speed_liggghts_bare_over_lammps']['wall'])}; "
+                           f"{_load(g)}"]))
     if "parallel" in s and "error" not in s["parallel"]:
         p = s["parallel"]
         lines.append(_row([f"3. 2 ranks / 1 rank, quick preset DEM stage ({p['atoms']} disks, wall)",

@@ -100,7 +100,8 @@ def model_variables(config: StrataConfig) -> dict[str, object]:
                 gamma_w=GAMMA_W,
                 tunnel_cx=ring.cx, tunnel_cy=ring.cy, tunnel_r=ring.radius,
                 kn=c.kn, ks=c.ks, friction=c.friction, wall_kn=c.wall_kn, wall_ks=c.wall_ks,
-                wall_friction=c.wall_friction, damping=c.damping, skin=0.3 * config.particles.d_max)
+                wall_friction=c.wall_friction, damping=c.damping, rolling_friction=c.rolling_friction,
+                skin=0.3 * config.particles.d_max)
 
 
 def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
