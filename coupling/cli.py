@@ -107,6 +107,14 @@ def _print_study(result) -> None:
     print(f"report: {result.report}; summary: {result.summary}")
 
 
+def _add_leakage_options(parser: argparse.ArgumentParser) -> None:
+    """The options every command that runs the leakage stage takes."""
+    parser.add_argument("--cache", type=pathlib.Path, default=None,
+                        help="folder of reusable consolidated beds (default OUT/beds)")
+    parser.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
+    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="cavein",
@@ -134,10 +142,7 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("config", type=pathlib.Path, help="study config (TOML), e.g. examples/quick.toml")
     run.add_argument("--out", type=pathlib.Path, default=None,
                      help="output folder, the run directory (default runs/<config name>)")
-    run.add_argument("--cache", type=pathlib.Path, default=None,
-                     help="folder of reusable consolidated beds (default OUT/beds)")
-    run.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
-    run.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_leakage_options(run)
     run.set_defaults(func=_run)
 
     report = commands.add_parser(
@@ -157,10 +162,7 @@ def build_parser() -> argparse.ArgumentParser:
         "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")
     strata.add_argument("config", type=pathlib.Path, help="run config (TOML)")
     strata.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
-    strata.add_argument("--cache", type=pathlib.Path, default=None,
-                        help="folder of reusable consolidated beds (default OUT/beds)")
-    strata.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
-    strata.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_leakage_options(strata)
     strata.set_defaults(func=_strata)
 
     from coupling.strata.calibrate_cli import register as register_calibrate

@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import math
 import pathlib
-import tomllib
 from dataclasses import dataclass, field
 
 from coupling.engines import ENGINES
@@ -26,7 +25,7 @@ from coupling.grid import CellGrid
 from coupling.permeability import SOILS
 from coupling.strata.bed import critical_timestep, stable_timestep
 from coupling.strata.config import StrataConfig, strata_from_toml
-from coupling.tomlio import read_section, reject_unknown_sections
+from coupling.tomlio import read_section, read_toml_file, reject_unknown_sections
 
 
 @dataclass(frozen=True)
@@ -158,12 +157,7 @@ def run_config_from_toml(document: dict) -> RunConfig:
 def load_run_config(path: pathlib.Path) -> RunConfig:
     """Read and check a run config file; errors name the file and the key."""
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"config file {path} does not exist")
-    try:
-        document = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: not valid TOML: {error}") from error
+    document = read_toml_file(path)
     try:
         return run_config_from_toml(document)
     except ValueError as error:

@@ -24,13 +24,12 @@ ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, en
 from __future__ import annotations
 
 import pathlib
-import tomllib
 from dataclasses import dataclass, field
 from typing import Any
 
 from coupling.moments import MomentSettings, moment_settings_from_toml
 from coupling.run_config import RunConfig, run_config_from_toml
-from coupling.tomlio import read_section
+from coupling.tomlio import read_section, read_toml_file
 from structural.config import RingConfig
 from structural.tomlconfig import parse_config
 
@@ -87,9 +86,7 @@ def _ring_from_toml(table: dict | None, base: pathlib.Path | None) -> RingConfig
         path = pathlib.Path(name)
         if not path.is_absolute() and base is not None:
             path = base / path
-        if not path.is_file():
-            raise FileNotFoundError(f"ring.config_file: {path} does not exist")
-        document = tomllib.loads(path.read_text())
+        document = read_toml_file(path, "ring.config_file:")
     for section, values in table.items():
         if not isinstance(values, dict):
             raise ValueError(f"ring.{section} must be a table ([ring.{section}]) or config_file")
@@ -112,12 +109,7 @@ def study_config_from_toml(document: dict, base: pathlib.Path | None = None) -> 
 def load_study_config(path: pathlib.Path) -> StudyConfig:
     """Read and check a study config file; errors name the file and the key."""
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"config file {path} does not exist")
-    try:
-        document = tomllib.loads(path.read_text())
-    except tomllib.TOMLDecodeError as error:
-        raise ValueError(f"{path}: not valid TOML: {error}") from error
+    document = read_toml_file(path)
     try:
         return study_config_from_toml(document, base=path.parent)
     except (ValueError, FileNotFoundError) as error:

@@ -52,7 +52,8 @@ def build_summary(config, series, moments, rows, ring, history, figures, animati
                   moment_notes=()) -> dict:
     """Everything ``summary.json`` holds, as plain JSON values."""
     pressures = np.asarray(series["sector_pressure_kpa"], dtype=float)
-    ring_records = {m["moment"]: m for m in ring.to_dict()["moments"]} if ring is not None else {}
+    records = ring.to_dict()["moments"] if ring is not None else []
+    ring_records = {m["moment"]: m for m in records}
     key_moments = []
     for moment, row in zip(moments, rows):
         entry = {"number": moment.number, "kind": moment.kind, "time_s": float(moment.time_s),
@@ -68,7 +69,6 @@ def build_summary(config, series, moments, rows, ring, history, figures, animati
         key_moments.append(entry)
     ring_part = None
     if ring is not None:
-        records = ring.to_dict()["moments"]
         last = [r for r in records if r["analysed"]][-1] if any(r["analysed"] for r in records) else None
         ring_part = {"collapse_moment": ring.collapse_moment,
                      "collapse_reason": last["collapse_reason"] if last and ring.collapse_moment else "",

@@ -25,11 +25,11 @@ from __future__ import annotations
 import copy
 import pathlib
 import re
-import tomllib
 from dataclasses import dataclass
 
 from coupling.output_atomic import write_json_atomic
 from coupling.study_config import StudyConfig, study_config_from_toml
+from coupling.tomlio import read_toml_file
 
 _NAME = re.compile(r"[A-Za-z0-9_.-]+\Z")
 
@@ -64,9 +64,7 @@ def overridden(document: dict, overrides: dict) -> dict:
 def load_sweep(path: pathlib.Path) -> Sweep:
     """Read a sweep file and check every case's config; errors name the case and the key."""
     path = pathlib.Path(path)
-    if not path.is_file():
-        raise FileNotFoundError(f"sweep file {path} does not exist")
-    document = tomllib.loads(path.read_text())
+    document = read_toml_file(path, "sweep file")
     unknown = set(document) - {"base", "case"}
     if unknown:
         raise ValueError(f"{path}: unknown key(s) {sorted(unknown)}; a sweep file has 'base' and [[case]] tables")
@@ -74,9 +72,7 @@ def load_sweep(path: pathlib.Path) -> Sweep:
         raise ValueError(f"{path}: 'base' must name the base study config (a path)")
     base = pathlib.Path(document["base"])
     base = base if base.is_absolute() else path.parent / base
-    if not base.is_file():
-        raise FileNotFoundError(f"{path}: base config {base} does not exist")
-    base_document = tomllib.loads(base.read_text())
+    base_document = read_toml_file(base, f"{path}: base config")
     cases, names = [], set()
     for k, case in enumerate(document.get("case", [])):
         name, overrides = case.get("name"), case.get("set", {})

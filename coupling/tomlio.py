@@ -7,6 +7,8 @@ type are refused naming the key. Factor ``None`` copies the value as it is.
 from __future__ import annotations
 
 import dataclasses
+import pathlib
+import tomllib
 from collections.abc import Mapping
 from typing import Any
 
@@ -51,3 +53,14 @@ def reject_unknown_sections(document: Mapping[str, Any], allowed: set[str]) -> N
     for name in document:
         if name not in allowed:
             raise ValueError(f"unknown section [{name}]; allowed: {', '.join(sorted(allowed))}")
+
+
+def read_toml_file(path, what: str = "config file") -> dict:
+    """The parsed TOML document of ``path``; a missing file or bad TOML is named in the error."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FileNotFoundError(f"{what} {path} does not exist")
+    try:
+        return tomllib.loads(path.read_text())
+    except tomllib.TOMLDecodeError as error:
+        raise ValueError(f"{path}: not valid TOML: {error}") from error
