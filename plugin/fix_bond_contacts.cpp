@@ -11,7 +11,7 @@
 using namespace LAMMPS_NS;
 
 FixBondContacts::FixBondContacts(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), tolerance_(-1.0), tensile_(-1.0), shear_(-1.0), created_(0.0),
+    Fix(lmp, narg, arg), tolerance_(-1.0), tensile_(-1.0), shear_(-1.0), thickness_(0.0), created_(0.0),
     done_(false), pair_(nullptr)
 {
   scalar_flag = 1;
@@ -24,13 +24,21 @@ FixBondContacts::FixBondContacts(LAMMPS *lmp, int narg, char **arg) :
     if (!strcmp(key, "tolerance")) target = &tolerance_;
     else if (!strcmp(key, "tensile")) target = &tensile_;
     else if (!strcmp(key, "shear")) target = &shear_;
+    else if (!strcmp(key, "area")) target = &thickness_;
     else
-      error->all(FLERR, "Fix bond/contacts: unknown keyword {} (allowed: tolerance, tensile, shear)", key);
+      error->all(FLERR, "Fix bond/contacts: unknown keyword {} (allowed: tolerance, tensile, shear, area)",
+                 key);
     if (iarg + 1 >= narg) error->all(FLERR, "Fix bond/contacts: keyword {} needs a value", key);
     *target = parse_value(key, arg[iarg + 1]);
+    if (target == &thickness_) {
+      if (thickness_ < 0.0)
+        error->all(FLERR, "Fix bond/contacts: area must be >= 0 (the disks' thickness, distance units; "
+                   "0: strengths are forces), got {}", arg[iarg + 1]);
+      continue;
+    }
     if (*target < 0.0)
       error->all(FLERR, "Fix bond/contacts: {} must be >= 0 ({}), got {}", key,
-                 target == &tolerance_ ? "a fraction of the smaller radius" : "force units",
+                 target == &tolerance_ ? "a fraction of the smaller radius" : "force, or stress with area",
                  arg[iarg + 1]);
   }
   if (tolerance_ < 0.0 || tensile_ < 0.0 || shear_ < 0.0)
@@ -58,6 +66,6 @@ void FixBondContacts::init()
 void FixBondContacts::setup(int /*vflag*/)
 {
   if (done_) return;
-  created_ = pair_->bond_contacts(groupbit, tolerance_, tensile_, shear_);
+  created_ = pair_->bond_contacts(groupbit, tolerance_, tensile_, shear_, thickness_);
   done_ = true;
 }

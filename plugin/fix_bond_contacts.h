@@ -16,7 +16,8 @@ class FixBondContacts : public Fix {
   double compute_scalar() override { return created_; }
 
  private:
-  double tolerance_, tensile_, shear_;
+  // thickness_ > 0: tensile_ and shear_ are stresses over a bond section 2 min(ri, rj) x thickness_.
+  double tolerance_, tensile_, shear_, thickness_;
   double created_;
   bool done_;
   class PairLinearContactBond *pair_;

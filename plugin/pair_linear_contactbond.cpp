@@ -343,7 +343,8 @@ void PairLinearContactBond::compute(int eflag, int vflag)
   hist.sweep();
 }
 
-double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, double tensile, double shear)
+double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, double tensile, double shear,
+                                            double thickness)
 {
   if (!list || !history_)
     error->all(FLERR, "Pair linear/contactbond: bonding needs a set-up run (internal error)");
@@ -373,8 +374,11 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
       // Bonding must not change any force: an overlapping pair keeps its compression,
       // a pair with an open gap becomes force-free at that gap.
       rec[H::GREF] = std::max(gap, 0.0);
-      rec[H::TENSILE] = tensile;
-      rec[H::SHEAR] = shear;
+      // Strengths given as stresses act on the bond's section, PFC's parallel-bond
+      // rectangle 2 min(ri, rj) x thickness (radius multiplier 1).
+      const double section = thickness > 0.0 ? 2.0 * std::min(radius[a], radius[b]) * thickness : 1.0;
+      rec[H::TENSILE] = tensile * section;
+      rec[H::SHEAR] = shear * section;
       if (j < nlocal) std::copy(rec, rec + H::NFIELD, history_->record(j, record_pair(j, i, true)));
       if (a < nlocal) created += 1.0;
     }

@@ -26,7 +26,8 @@ class PairLinearContactBond : public Pair {
 
   // Bonds every pair of group atoms in the neighbor list whose gap is below
   // tolerance * min(ri, rj); returns the number of new bonds over all ranks. Collective.
-  double bond_contacts(int groupbit, double tolerance, double tensile, double shear);
+  // thickness > 0: tensile and shear are stresses, applied over a section 2 min(ri, rj) x thickness.
+  double bond_contacts(int groupbit, double tolerance, double tensile, double shear, double thickness = 0.0);
 
  private:
   double **kn_, **ks_, **mu_, **damping_, **rolling_;

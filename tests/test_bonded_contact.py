@@ -73,9 +73,10 @@ def sliding_overlap(contact, overlap, steps):
     return contact - np.hypot(contact - overlap, steps * SPEED * DT)
 
 
-def bond(lmp, tolerance=0.01, tensile=STRENGTH, shear=STRENGTH, group="all"):
+def bond(lmp, tolerance=0.01, tensile=STRENGTH, shear=STRENGTH, group="all", area=None):
+    section = "" if area is None else f" area {area}"
     lmp.commands_string(f"""
-fix glue {group} bond/contacts tolerance {tolerance} tensile {tensile} shear {shear}
+fix glue {group} bond/contacts tolerance {tolerance} tensile {tensile} shear {shear}{section}
 run 0
 unfix glue
 """)
@@ -129,6 +130,35 @@ def test_unbonded_contact_slides_at_mu_fn_after_an_elastic_ks_branch(lmp_with_pl
         assert torque[2] == pytest.approx(arm[0] * f[1] - arm[1] * f[0], rel=1e-9)
         assert abs(torque[2]) > 1e-3
     assert stick.sum() > 100 and (~stick).sum() > 100
+
+
+def pull_apart_until_broken(lmp):
+    """Peak tension on disk 1 (N) while its bond holds, pulling disk 2 away at SPEED."""
+    lmp.command(f"fix pull two move linear {SPEED} 0 0")
+    lmp.command("run 0")
+    forces, counts = step_and_record(lmp, 800)
+    broken_at = next(k for k, c in enumerate(counts) if c["broken"] == 1)
+    return forces[:broken_at, 0].max()
+
+
+@pytest.mark.parametrize("stress, area", [(24000.0, 1.0), (48000.0, 0.5)])
+def test_strengths_given_as_stresses_act_on_the_bond_section(lmp_with_plugin, stress, area):
+    lmp, _ = lmp_with_plugin
+    two_disks(lmp, 0.002, 0.0015, -1.0e-7)
+    bond(lmp, tensile=stress, shear=stress, area=area)
+    # The section is 2 min(ri, rj) x area (diameters 2 and 1.5 mm): 24 kPa on 1.5 mm x 1 m is 36 N.
+    strength = stress * 0.0015 * area
+    assert strength == pytest.approx(STRENGTH)
+    peak = pull_apart_until_broken(lmp)
+    assert abs(peak - strength) / strength < 0.02, peak
+
+
+def test_area_zero_keeps_strengths_as_forces(lmp_with_plugin):
+    lmp, _ = lmp_with_plugin
+    two_disks(lmp, 0.002, 0.0015, -1.0e-7)
+    bond(lmp, area=0)
+    peak = pull_apart_until_broken(lmp)
+    assert abs(peak - STRENGTH) / STRENGTH < 0.02, peak
 
 
 def test_bonded_pair_breaks_at_the_tensile_strength_then_has_no_tension(lmp_with_plugin):
@@ -431,7 +461,8 @@ def test_normal_damping_gives_the_restitution_of_a_linear_dashpot(lmp_with_plugi
     ("pair_coeff * * colour red", "unknown pair_coeff keyword colour"),
     ("pair_coeff * * kn", "keyword kn needs a value"),
     ("pair_coeff * * kn stiff", "kn must be a finite number"),
-    ("fix b all bond/contacts tolerance 0.1 tensile -36 shear 36", r"tensile must be >= 0 \(force units\)"),
+    ("fix b all bond/contacts tolerance 0.1 tensile -36 shear 36", r"tensile must be >= 0 \(force, or stress with area\)"),
+    ("fix b all bond/contacts tolerance 0.1 tensile 36 shear 36 area -1", r"area must be >= 0 \(the disks' thickness"),
     ("fix b all bond/contacts tolerance 0.1 tensile 36 shear -1", "shear must be >= 0"),
     ("fix b all bond/contacts tolerance -0.1 tensile 36 shear 36", "tolerance must be >= 0"),
     ("fix b all bond/contacts tolerance 0.1 tensile 36 shear 36 colour red", "unknown keyword colour"),

@@ -37,7 +37,7 @@ def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
     assert pack.returncode == 0, pack.stdout[-2000:] + pack.stderr
     assert (tmp_path / "bed.data").is_file() and (tmp_path / "bed.restart").is_file()
     bond = lmp("strata_bond.in", dict(shared, bed=tmp_path / "bed.data", bed_format="data", bonding="yes",
-                                      gap_tolerance=0.1, tensile_strength=36, shear_strength=36,
+                                      gap_tolerance=0.1, tensile_strength=36, shear_strength=36, bond_area=0,
                                       static_gamma=100, static_steps=200, settle_speed=1e-4,
                                       out_restart=tmp_path / "at_rest.restart"), tmp_path)
     assert bond.returncode == 0, bond.stdout[-2000:] + bond.stderr

@@ -237,8 +237,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
         b = config.bonds
         run_deck(lmp, "strata_bond.in", dict(
             model_variables(config), bed=bed.data, bed_format="data",
-            bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance,
-            tensile_strength=b.tensile_strength, shear_strength=b.shear_strength,
+            bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance, **b.deck_variables(),
             static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
             static_steps=int(STATIC_TIME / bed.timestep), settle_speed=STATIC_SPEED,
             out_restart=bed.at_rest))

@@ -216,8 +216,7 @@ def deck_variables(config: StrataConfig, settings: BiaxialSettings, sigma3: floa
                 seed=p.seed + 1, scale=settings.scale, kn=c.kn, ks=c.ks, friction=c.friction,
                 rolling_friction=c.rolling_friction,
                 damping=c.damping, skin=0.3 * p.d_max, dt=dt, bonding="yes" if b.enabled else "no",
-                gap_tolerance=b.gap_tolerance, tensile_strength=b.tensile_strength,
-                shear_strength=b.shear_strength,
+                gap_tolerance=b.gap_tolerance, **b.deck_variables(),
                 seat_stress=settings.seat_stress,
                 sigma3=sigma3, modulus=settings.modulus, pdamp=settings.pdamp,
                 compact_rate=settings.compact_rate, prep_friction=settings.prep_friction,
@@ -316,5 +315,8 @@ def calibrate(config: StrataConfig, folder: pathlib.Path, stresses=DEFAULT_STRES
 
 
 def with_bond_strength(config: StrataConfig, strength: float) -> StrataConfig:
-    """``config`` with equal tensile and shear bond strengths ``strength`` (N per metre)."""
+    """``config`` with equal tensile and shear bond strengths ``strength``: N per metre, or Pa
+    when the config gives its strengths as stresses."""
+    if config.bonds.by_stress:
+        return replace(config, bonds=replace(config.bonds, tensile_stress=strength, shear_stress=strength))
     return replace(config, bonds=replace(config.bonds, tensile_strength=strength, shear_strength=strength))

@@ -46,8 +46,13 @@ def write_json(path: pathlib.Path, payload: dict) -> pathlib.Path:
 def summary(calibration: Calibration) -> str:
     """Readable lines: the soil's micro-parameters, one line per test, then the fit (kPa, degrees)."""
     c, b = calibration.config.contacts, calibration.config.bonds
-    bonds = (f"bond strengths {b.tensile_strength:g} N (tensile), {b.shear_strength:g} N (shear)"
-             if b.enabled else "no bonds")
+    if not b.enabled:
+        bonds = "no bonds"
+    elif b.by_stress:
+        bonds = (f"bond strengths {b.tensile_stress:g} Pa (tensile), {b.shear_stress:g} Pa (shear) "
+                 "over 2 min(ri, rj) x 1 m")
+    else:
+        bonds = f"bond strengths {b.tensile_strength:g} N (tensile), {b.shear_strength:g} N (shear)"
     lines = [f"friction {c.friction:g}, rolling friction {c.rolling_friction:g}, {bonds}"]
     for t in calibration.tests:
         lines.append(f"seed {t.packing_seed}: sigma3 {t.sigma3 / 1e3:7.3f} kPa (target {t.sigma3_target / 1e3:g}): peak sigma1 "

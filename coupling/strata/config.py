@@ -124,19 +124,45 @@ class Contacts:
 
 @dataclass(frozen=True)
 class Bonds:
-    """PFC linear contact bonds: strengths as forces (N), made between disks whose gap is
-    below ``gap_tolerance`` times the smaller radius when bonding starts."""
+    """PFC linear contact bonds, made between disks whose gap is below ``gap_tolerance``
+    times the smaller radius when bonding starts.
+
+    The strengths are forces (N, per metre of disk thickness), ``tensile_strength`` and
+    ``shear_strength``, unless ``tensile_stress`` and ``shear_stress`` (Pa) are given: then
+    each bond's strength is that stress over the bond's section, 2 min(ri, rj) x 1 m, as in
+    PFC's parallel bond. The second is the literal reading of the paper's Table 2 ("36 Pa").
+    """
 
     enabled: bool = True
     tensile_strength: float = 36.0
     shear_strength: float = 36.0
     gap_tolerance: float = 0.1
+    tensile_stress: float | None = None
+    shear_stress: float | None = None
 
     def __post_init__(self) -> None:
         _require(self.tensile_strength >= 0, "bonds.tensile_strength", self.tensile_strength, ">= 0 N")
         _require(self.shear_strength >= 0, "bonds.shear_strength", self.shear_strength, ">= 0 N")
+        if (self.tensile_stress is None) != (self.shear_stress is None):
+            raise ValueError("bonds.tensile_strength_Pa and bonds.shear_strength_Pa go together: "
+                             "give both (strengths as stresses) or neither (strengths as forces, _N)")
+        if self.by_stress:
+            _require(self.tensile_stress >= 0, "bonds.tensile_strength_Pa", self.tensile_stress, ">= 0 Pa")
+            _require(self.shear_stress >= 0, "bonds.shear_strength_Pa", self.shear_stress, ">= 0 Pa")
         _require(0 <= self.gap_tolerance <= 1, "bonds.gap_tolerance", self.gap_tolerance,
                  "in [0, 1] (fraction of the smaller radius)")
+
+    @property
+    def by_stress(self) -> bool:
+        """True when the strengths are stresses over the bond section (the ``_Pa`` keys)."""
+        return self.tensile_stress is not None
+
+    def deck_variables(self) -> dict[str, float]:
+        """``tensile_strength``, ``shear_strength`` and ``bond_area`` of the decks'
+        ``fix bond/contacts`` (``bond_area``: the disks' thickness, 1 m, for stresses; 0 for forces)."""
+        if self.by_stress:
+            return dict(tensile_strength=self.tensile_stress, shear_strength=self.shear_stress, bond_area=1.0)
+        return dict(tensile_strength=self.tensile_strength, shear_strength=self.shear_strength, bond_area=0.0)
 
 
 @dataclass(frozen=True)
@@ -206,6 +232,9 @@ class StrataConfig:
         # keep their keys, and in once on, so that they are not reused for a soil with it.
         if self.contacts.rolling_friction == 0:
             del payload["contacts"]["rolling_friction"]
+        # Likewise the strengths as stresses.
+        if not self.bonds.by_stress:
+            del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
         # Bumped whenever the way a bed is built changes (2: consolidated under buoyancy),
         # so that beds built the old way are not reused.
         payload["recipe"] = BED_RECIPE
@@ -227,7 +256,8 @@ TOML_KEYS = {
                             "wall_friction": ("wall_friction", 1.0), "damping": ("damping", 1.0),
                             "rolling_friction": ("rolling_friction", 1.0)}),
     "bonds": (Bonds, {"enabled": ("enabled", None), "tensile_strength_N": ("tensile_strength", 1.0),
-                      "shear_strength_N": ("shear_strength", 1.0), "gap_tolerance": ("gap_tolerance", 1.0)}),
+                      "shear_strength_N": ("shear_strength", 1.0), "gap_tolerance": ("gap_tolerance", 1.0),
+                      "tensile_strength_Pa": ("tensile_stress", 1.0), "shear_strength_Pa": ("shear_stress", 1.0)}),
 }
 
 
@@ -243,6 +273,12 @@ def strata_from_toml(document: dict) -> StrataConfig:
     from coupling.tomlio import read_section, reject_unknown_sections
 
     reject_unknown_sections(document, set(TOML_KEYS))
+    bonds = document.get("bonds") or {}
+    as_force = sorted(k for k in bonds if k.endswith("_strength_N"))
+    as_stress = sorted(k for k in bonds if k.endswith("_strength_Pa"))
+    if as_force and as_stress:
+        raise ValueError(f"strata.bonds: {', '.join(as_force)} and {', '.join(as_stress)} both given: "
+                         "bond strengths are either forces (_N) or stresses (_Pa)")
     parts = {name: read_section(cls, document.get(name), f"strata.{name}", keys)
              for name, (cls, keys) in TOML_KEYS.items()}
     return StrataConfig(**parts)
