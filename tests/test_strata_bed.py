@@ -122,10 +122,44 @@ def test_rolling_friction_keys_its_own_bed_and_leaves_older_keys_alone():
     # With rolling resistance off the key is the one of a config written before it existed.
     payload = {name: asdict(getattr(plain, name)) for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
     del payload["contacts"]["rolling_friction"]
+    del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
     payload["recipe"] = BED_RECIPE
     assert plain.bed_key() == hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
+
+
+def test_bond_strengths_as_stresses_read_from_toml_and_key_their_own_bed():
+    config = strata_from_toml({"bonds": {"tensile_strength_Pa": 36.0, "shear_strength_Pa": 36.0}})
+    assert config.bonds.by_stress and config.bonds.tensile_stress == 36.0
+    assert config.bonds.deck_variables() == dict(tensile_strength=36.0, shear_strength=36.0, bond_area=1.0)
+    forces = strata_from_toml({"bonds": {"tensile_strength_N": 36.0, "shear_strength_N": 36.0}})
+    assert not forces.bonds.by_stress and forces.bonds.deck_variables()["bond_area"] == 0.0
+    assert config.bed_key() != forces.bed_key()
+
+
+@pytest.mark.parametrize("bonds, message", [
+    ({"tensile_strength_N": 36.0, "shear_strength_Pa": 36.0}, "either forces"),
+    ({"tensile_strength_Pa": 36.0}, "go together"),
+    ({"tensile_strength_Pa": -1.0, "shear_strength_Pa": 36.0}, r"bonds.tensile_strength_Pa.*>= 0 Pa"),
+])
+def test_bad_bond_stresses_are_refused_naming_the_key(bonds, message):
+    with pytest.raises(ValueError, match=message):
+        strata_from_toml({"bonds": bonds})
 
 
 def test_rolling_friction_reads_from_toml():
     config = strata_from_toml({"contacts": {"rolling_friction": 0.4}})
     assert config.contacts.rolling_friction == 0.4 and StrataConfig().contacts.rolling_friction == 0.0
+
+
+def test_only_contacts_on_the_ring_load_the_sectors():
+    from coupling.strata.sectors import sector_loads
+    from coupling.tunnel import TunnelGeometry
+
+    tunnel = TunnelGeometry(0.1, 0.2, 0.062)
+    # On the ring at the crown and at 90 deg, and one on the pocket's arc inside the ring.
+    x = [0.1, 0.162, 0.1 - 0.05]
+    y = [0.262, 0.2, 0.2]
+    loads = sector_loads(tunnel, x, y, [0.0, 4.0, 3.0], [10.0, 0.0, 0.0])
+    assert loads.contacts.tolist() == [1, 0, 0, 1] + [0] * 8
+    assert loads.normal_force[0] == pytest.approx(10.0) and loads.normal_force[3] == pytest.approx(4.0)
+    assert loads.total_force == pytest.approx((-4.0, -10.0))

@@ -17,6 +17,8 @@ from coupling.tunnel import TunnelGeometry
 SECTORS = 12
 SECTOR_DEG = 360.0 / SECTORS
 SECTOR_CENTRES_DEG = np.arange(SECTORS) * SECTOR_DEG
+# Contact points closer to the centre than (1 - RING_TOLERANCE) R are not on the lining.
+RING_TOLERANCE = 1e-6
 
 
 @dataclass(frozen=True)
@@ -47,7 +49,7 @@ def sector_loads(tunnel: TunnelGeometry, contact_x, contact_y, force_x, force_y)
 
     ``contact_x, contact_y`` are the contact points on the wall (m) and ``force_x, force_y``
     the forces the wall exerts on the disks (N/m); the soil loads the tunnel with the
-    opposite force.
+    opposite force. Contact points inside the ring (the opening's pocket) are left out.
 
     Examples
     --------
@@ -56,8 +58,16 @@ def sector_loads(tunnel: TunnelGeometry, contact_x, contact_y, force_x, force_y)
     >>> loads = sector_loads(tunnel, [0.0], [0.062], [0.0], [10.0])
     >>> float(loads.normal_force[0]), round(float(loads.pressure_kpa[0]), 4)
     (10.0, 0.308)
+    >>> # A contact inside the ring (on the opening's pocket) is not a load on the lining.
+    >>> float(sector_loads(tunnel, [0.0], [0.05], [0.0], [-10.0]).normal_force.sum())
+    0.0
     """
     px, py, fx, fy = (np.asarray(a, dtype=float) for a in (contact_x, contact_y, force_x, force_y))
+    # Only the lining carries earth pressure. Once the wall is open, disks that have passed
+    # the opening touch the pocket's arc inside the ring (common/tunnel_wall_open.in) until
+    # they are removed as inrush; those contacts are not loads on the tunnel.
+    on_ring = np.hypot(px - tunnel.cx, py - tunnel.cy) >= tunnel.radius * (1.0 - RING_TOLERANCE)
+    px, py, fx, fy = px[on_ring], py[on_ring], fx[on_ring], fy[on_ring]
     angle = tunnel.angle_of(px, py)
     theta = np.radians(angle)
     # Outward normal and clockwise tangent at the contact point.
