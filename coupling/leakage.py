@@ -160,12 +160,20 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         layers = (load_layers(out / saved_layers) if saved_layers
                   else pick_layers(engine.monitor_view(), config.strata, comm))
         if rank == 0:
-            outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None)
+            outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None,
+                                     resume_interval=state.interval if resume else None)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)
         previous_mass = engine.soil_mass()
         state.inrush_before = state.inrush_count
+        if state.rows == 0 and state.interval == 0 and engine.loads_at_start:
+            # The first row is the leak's start, t = 0: the bed at rest, its loads taken
+            # before the wall opens (moment 1 of the key moments).
+            loads = sector_loads(config.strata.tunnel_geometry, *engine.wall_contacts())
+            settlement = layer_settlement(engine.monitor_view(), layers, comm)
+            porosity, _ = cell_fields(setup, engine.solid_fraction())
+            _record(outputs, state, engine, loads, settlement, (porosity, 0.0))
         while state.interval < total:
             if not state.opened and state.time >= config.strata.opening.open_time - 1e-12:
                 engine.open_wall()
@@ -202,20 +210,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
 
             loads = sector_loads(config.strata.tunnel_geometry, *engine.wall_contacts())
             settlement = layer_settlement(engine.monitor_view(), layers, comm)
-            counts = engine.bond_counts()
-            drag_x, drag_y, outside = engine.drag_totals()
-            if rank == 0:
-                soil = np.isfinite(porosity)
-                outputs.row(dict(
-                    time_s=state.time, sector_pressure_kpa=loads.pressure_kpa,
-                    sector_shear_kpa=loads.shear_kpa, layer_settlement_m=settlement,
-                    inrush_mass_kg_per_m=state.inrush_mass, inrush_count=state.inrush_count,
-                    flow_rate_m3_s_per_m=flow.opening_flow_rate if state.opened else 0.0,
-                    porosity_mean=float(np.nanmean(porosity)), porosity_max=float(np.nanmax(porosity[soil])),
-                    bonds_intact=counts["intact"], bonds_broken=counts["broken"],
-                    drag_x_N_per_m=drag_x, drag_y_N_per_m=drag_y, atoms_outside_grid=outside,
-                    opened=int(state.opened)))
-                state.rows += 1
+            counts = _record(outputs, state, engine, loads, settlement,
+                             (porosity, flow.opening_flow_rate if rank == 0 and state.opened else 0.0))
             if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
                 _checkpoint(engine, out, state, rank, comm, layers)
             if rank == 0:
@@ -235,6 +231,30 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         if outputs is not None:
             outputs.close()
         engine.close()
+
+
+def _record(outputs, state: CouplingState, engine, loads, settlement, fields) -> dict:
+    """Append one row of the time series (rank 0 writes; every rank takes part in the sums).
+
+    ``fields`` is ``(porosity, flow rate into the opening)`` of the interval just run (at
+    t = 0: the bed's, and no flow yet). Returns the bond counts."""
+    counts = engine.bond_counts()
+    drag_x, drag_y, outside = engine.drag_totals()
+    if outputs is None:
+        return counts
+    porosity, flow_rate = fields
+    soil = np.isfinite(porosity)
+    outputs.row(dict(
+        time_s=state.time, sector_pressure_kpa=loads.pressure_kpa,
+        sector_shear_kpa=loads.shear_kpa, layer_settlement_m=settlement,
+        inrush_mass_kg_per_m=state.inrush_mass, inrush_count=state.inrush_count,
+        flow_rate_m3_s_per_m=flow_rate,
+        porosity_mean=float(np.nanmean(porosity)), porosity_max=float(np.nanmax(porosity[soil])),
+        bonds_intact=counts["intact"], bonds_broken=counts["broken"],
+        drag_x_N_per_m=drag_x, drag_y_N_per_m=drag_y, atoms_outside_grid=outside,
+        opened=int(state.opened)))
+    state.rows += 1
+    return counts
 
 
 def _check_speed(engine, config: RunConfig, state: CouplingState) -> None:

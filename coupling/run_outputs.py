@@ -51,7 +51,10 @@ class RunOutputs:
     vtk_entries: list[tuple[float, str]] = field(default_factory=list)
 
     @classmethod
-    def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None):
+    def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None,
+             resume_interval: int | None = None):
+        """Create the outputs, or reopen them to resume after ``resume_rows`` series rows and
+        ``resume_interval`` intervals (snapshots of later intervals are dropped)."""
         folder = pathlib.Path(folder)
         metadata = {"config": json.loads(json.dumps(asdict(config), default=str)),
                     "layer_heights_m": list(layer_heights), "software": software_versions()}
@@ -63,8 +66,9 @@ class RunOutputs:
         snapshots = SnapshotWriter(folder / "snapshots", grid)
         outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots)
         if resume_rows is not None:
-            snapshots.discard_after(resume_rows)
-            outputs.vtk_entries = [(t, name) for t, name in _vtk_entries(folder) if int(name[6:12]) <= resume_rows]
+            last = resume_rows if resume_interval is None else resume_interval
+            snapshots.discard_after(last)
+            outputs.vtk_entries = [(t, name) for t, name in _vtk_entries(folder) if int(name[6:12]) <= last]
         (folder / "vtk").mkdir(exist_ok=True)
         return outputs
 

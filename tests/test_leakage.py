@@ -57,8 +57,9 @@ def test_closed_opening_no_flow_no_inrush_steady_loads(tiny, bed_cache, tmp_path
 def test_open_leak_flows_erodes_and_draws_soil_in(open_run, tiny):
     state, out = open_run
     series = read_time_series(out / "series.h5")
-    assert series.rows == 10
-    assert np.all(series["flow_rate_m3_s_per_m"] > 0)
+    # Row 0 is the leak's start (t = 0, no flow yet), then one row per interval.
+    assert series.rows == 11 and series["time_s"][0] == 0.0 and series["flow_rate_m3_s_per_m"][0] == 0.0
+    assert np.all(series["flow_rate_m3_s_per_m"][1:] > 0)
     inrush = series["inrush_mass_kg_per_m"]
     assert np.all(np.diff(inrush) >= 0) and inrush[-1] > 0
     assert state.inrush_count == series["inrush_count"][-1] > 0
@@ -100,16 +101,16 @@ def test_resume_matches_the_uninterrupted_run(open_run, tiny, bed_cache, tmp_pat
     state = run_leakage(with_coupling(tiny, duration=0.1), tmp_path, cache=bed_cache, progress=False, resume=True)
     assert state.interval == 10
     a, b = read_time_series(full / "series.h5"), read_time_series(tmp_path / "series.h5")
-    assert a.rows == b.rows == 10
-    # Before the checkpoint the runs are the same computation.
-    np.testing.assert_array_equal(a["sector_pressure_kpa"][:5], b["sector_pressure_kpa"][:5])
+    assert a.rows == b.rows == 11
+    # Before the checkpoint (rows 0 to 5: t = 0 and five intervals) the runs are the same computation.
+    np.testing.assert_array_equal(a["sector_pressure_kpa"][:6], b["sector_pressure_kpa"][:6])
     # After it, the restart rebuilds neighbour lists in another order, so sums round
     # differently; the first interval after it agrees to 1e-6 (relative, inrush mass).
-    np.testing.assert_allclose(b["inrush_mass_kg_per_m"][5], a["inrush_mass_kg_per_m"][5], rtol=1e-6, atol=1e-9)
+    np.testing.assert_allclose(b["inrush_mass_kg_per_m"][6], a["inrush_mass_kg_per_m"][6], rtol=1e-6, atol=1e-9)
     # The monitoring layers go on from the same disks and the same start, not from zero
     # (1.53 mm here); positions have drifted by a few micrometres in that interval (0.2 %).
-    np.testing.assert_allclose(b["layer_settlement_m"][5], a["layer_settlement_m"][5], rtol=0.01)
-    assert a["layer_settlement_m"][5, 0] > 1e-4
+    np.testing.assert_allclose(b["layer_settlement_m"][6], a["layer_settlement_m"][6], rtol=0.01)
+    assert a["layer_settlement_m"][6, 0] > 1e-4
 
 
 @pytest.mark.mpi

@@ -166,12 +166,14 @@ def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
     # crown +13 %, ring total -7 %, drag equal to rounding.
     closed = with_strata(tiny, "opening", open_time=10.0)
     lammps_run, liggghts_run = run_both(closed, bed_cache, tmp_path, intervals=3)
-    crown_l, crown_g = lammps_run["sector_pressure_kpa"][:, 0], liggghts_run["sector_pressure_kpa"][:, 0]
+    # The LAMMPS series has a row at t = 0 that LIGGGHTS's has not: compare the intervals.
+    sectors_l = lammps_run["sector_pressure_kpa"][1:]
+    crown_l, crown_g = sectors_l[:, 0], liggghts_run["sector_pressure_kpa"][:, 0]
     assert crown_g.mean() == pytest.approx(crown_l.mean(), rel=0.2)
-    total_l = lammps_run["sector_pressure_kpa"].sum(axis=1).mean()
+    total_l = sectors_l.sum(axis=1).mean()
     total_g = liggghts_run["sector_pressure_kpa"].sum(axis=1).mean()
     assert total_g == pytest.approx(total_l, rel=0.15)
-    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"], rtol=1e-6)
+    np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"][1:], rtol=1e-6)
     assert np.all(liggghts_run["inrush_count"] == 0)
 
 
@@ -187,7 +189,7 @@ def test_open_leak_inrush_and_crown_load_agree_between_engines(tiny, bed_cache, 
     inrush_l, inrush_g = lammps_run["inrush_mass_kg_per_m"][-1], liggghts_run["inrush_mass_kg_per_m"][-1]
     assert inrush_l > 0 and inrush_g > 0
     assert 1 / 4 < inrush_g / inrush_l < 4
-    crown_l = lammps_run["sector_pressure_kpa"][:, 0].mean()
+    crown_l = lammps_run["sector_pressure_kpa"][1:, 0].mean()
     crown_g = liggghts_run["sector_pressure_kpa"][:, 0].mean()
     assert 1 / 2.5 < crown_g / crown_l < 2.5
 
@@ -285,6 +287,8 @@ def test_liggghts_run_resumes_from_its_checkpoint(tiny, bed_cache, tmp_path):
     first = run_leakage(config, tmp_path, cache=bed_cache, progress=False, stop_after=4)
     state = run_leakage(config, tmp_path, cache=bed_cache, progress=False, resume=True)
     series = read_time_series(tmp_path / "series.h5")
+    # One row per interval: LIGGGHTS's wall forces are known only once a step has run, so its
+    # series has no row at t = 0.
     assert first.interval == 4 and state.interval == 6 and series.rows == 6
     np.testing.assert_allclose(series["time_s"], np.arange(1, 7) * config.steps_per_interval * config.timestep)
     assert np.all(np.diff(series["inrush_count"]) >= 0) and state.inrush_count == series["inrush_count"][-1]

@@ -55,7 +55,7 @@ def test_quick_preset_starts_and_reports(tmp_path, bed_cache):
     study = _short(load_study_config(EXAMPLES / "quick.toml"), 0.03)
     result = run_study(study, tmp_path, cache=bed_cache, progress=False)
     series = read_time_series(tmp_path / "series.h5")
-    assert series.rows == 3 and np.all(np.isfinite(series["sector_pressure_kpa"]))
+    assert series.rows == 4 and np.all(np.isfinite(series["sector_pressure_kpa"]))
     summary = json.loads(result.summary.read_text())
     assert summary["key_moments"][0]["kind"] == "leak_start" and summary["ring"] is not None
 

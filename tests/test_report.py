@@ -106,7 +106,7 @@ def test_without_a_ring_figures_14_to_16_are_skipped_and_said_so(run_dir, moment
 
 def test_dump_times_fall_on_the_snapshot_times(run):
     # Dumps and snapshots are written at the same intervals: the dump times, made from step
-    # counts and the first row's time, must meet the times the snapshots carry.
+    # counts and the run's timestep, must meet the times the snapshots carry.
     dump_times = np.array([t for t, _ in run.dumps])
     assert len(run.snapshots) == INTERVALS // 2 and len(run.dumps) == INTERVALS // 2 + 1
     for time_s, _ in run.snapshots:

@@ -31,8 +31,9 @@ def test_two_cases_run_and_differ_as_set(tmp_path, bed_cache):
     assert [r["name"] for r in rows] == ["soil_A", "soil_D"]
     assert json.loads((tmp_path / "out" / "sweep.json").read_text())["cases"] == rows
     assert (tmp_path / "out" / "sweep.png").stat().st_size > 10_000
-    # Soil D conducts more water than soil A (Table 1): the flow into the opening says so.
-    flow = {name: read_time_series(tmp_path / "out" / name / "series.h5")["flow_rate_m3_s_per_m"][0]
+    # Soil D conducts more water than soil A (Table 1): the flow into the opening over the
+    # first interval says so (row 0 is the leak's start, before any flow).
+    flow = {name: read_time_series(tmp_path / "out" / name / "series.h5")["flow_rate_m3_s_per_m"][1]
             for name in ("soil_A", "soil_D")}
     assert flow["soil_D"] != pytest.approx(flow["soil_A"], rel=0.1)
 

@@ -18,6 +18,8 @@ class Engine(Protocol):
     """A DEM instance holding the bed, with the tunnel wall, drag, gravity and inrush set up."""
 
     name: str
+    #: True when the wall forces are known before the first step (a row at t = 0 is written).
+    loads_at_start: bool
 
     def open_wall(self) -> None:
         """Replace the closed tunnel wall by the wall with the opening."""

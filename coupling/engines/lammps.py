@@ -61,6 +61,7 @@ class LammpsEngine:
     comm: object = None
     first_run: bool = True
     name: str = "lammps"
+    loads_at_start: bool = True
 
     @classmethod
     def start(cls, *, config, setup, bed, out: pathlib.Path, start_file: pathlib.Path, resume: bool,

@@ -127,6 +127,9 @@ class LiggghtsEngine:
     run_before: bool = False
     needs_setup: bool = False
     name: str = "liggghts"
+    # The mesh wall's store_force is empty until a step has run: the series starts after
+    # the first interval, where the LAMMPS engine's starts at t = 0.
+    loads_at_start: bool = False
 
     @classmethod
     def start(cls, *, config, setup, bed, out: pathlib.Path, start_file: pathlib.Path, resume: bool,

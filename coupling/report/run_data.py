@@ -4,8 +4,7 @@ The folder is the one :mod:`coupling.run_outputs` describes: ``series.h5`` (one 
 coupling interval, the run's config in its metadata), ``snapshots/snapshot_NNNNNN.h5``
 (cell fields and contact network) and ``dumps/atoms.<step>.dump`` (the disks, written by
 ``lammps_inputs/strata_leak.in`` at the same intervals as the snapshots). A dump holds a
-step count, not a time: its time is the step times the seconds per step, which is the
-first row's time (one interval) over the run's steps per interval.
+step count, not a time: its time is the step times the run's timestep (from its config).
 
 Units: SI (m, s, kPa as in the series).
 """
@@ -82,8 +81,7 @@ class RunData:
             raise ValueError(f"{path} holds no rows: the run finished no coupling interval")
         config = json.loads(series.metadata["config"])
         strata = strata_config_from_dict(config["strata"])
-        steps = _steps_per_interval(config)
-        seconds_per_step = float(series["time_s"][0]) / steps
+        seconds_per_step = _timestep(config)
         snapshots = tuple((read_snapshot_time(p), p) for _, p in list_snapshots(folder / "snapshots")) \
             if (folder / "snapshots").is_dir() else ()
         dumps = tuple(sorted((step * seconds_per_step, p) for step, p in _dump_files(folder / "dumps")))
@@ -102,11 +100,11 @@ def strata_config_from_dict(table: dict) -> StrataConfig:
     return StrataConfig(**{name: kind(**table[name]) for name, kind in kinds.items()})
 
 
-def _steps_per_interval(config: dict) -> int:
+def _timestep(config: dict) -> float:
     from coupling.run_config import CouplingSettings, RunConfig
 
     run = RunConfig(strata=strata_config_from_dict(config["strata"]), coupling=CouplingSettings(**config["coupling"]))
-    return run.steps_per_interval
+    return run.timestep
 
 
 def read_snapshot_time(path: pathlib.Path) -> float:
