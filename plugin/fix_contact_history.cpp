@@ -6,11 +6,56 @@
 #include "memory.h"
 
 #include <algorithm>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <mpi.h>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 using namespace LAMMPS_NS;
+
+namespace {
+// The records of a pair are read and written at both of its atoms on every step. Stored
+// atom-major (a row of maxpartners records per atom, about 1 kB), the few records in use
+// were spread over the whole table, and the cost of a step per atom rose with the bed
+// (bench/bench_growth.py: 5.3 M atom-steps/s at 5k atoms, 2.7 M at 80k, where LAMMPS'
+// pair granular stays flat). So the records are stored slot-major, in 2 MB-aligned blocks
+// marked for transparent huge pages (Linux: enabled "always" or "madvise") before first use.
+constexpr std::size_t kHugePage = std::size_t(2) << 20;
+
+// Slot-major storage: slot k of every atom is contiguous (atom i at slots[k] + i * width),
+// so a sweep over atoms in memory order streams through each slot.
+template <typename T> T **grow_slots(T **slots, int old_n, int new_n, int nslots, int width)
+{
+  const std::size_t per_slot = (std::size_t) std::max(new_n, 1) * width;
+  const std::size_t bytes = sizeof(T) * per_slot * nslots;
+  const std::size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
+  T *data = static_cast<T *>(std::aligned_alloc(kHugePage, rounded));
+  if (!data) return nullptr;
+#ifdef MADV_HUGEPAGE
+  madvise(data, rounded, MADV_HUGEPAGE);    // a hint: failure is harmless
+#endif
+  if (slots) {
+    for (int k = 0; k < nslots; ++k)
+      std::memcpy(data + k * per_slot, slots[k], sizeof(T) * (std::size_t) old_n * width);
+    std::free(slots[0]);
+  } else {
+    slots = static_cast<T **>(std::malloc(sizeof(T *) * nslots));
+    if (!slots) return nullptr;
+  }
+  for (int k = 0; k < nslots; ++k) slots[k] = data + k * per_slot;
+  return slots;
+}
+
+template <typename T> void free_slots(T **slots)
+{
+  if (!slots) return;
+  std::free(slots[0]);
+  std::free(slots);
+}
+}    // namespace
 
 // Arguments: ID all CAVEIN_CONTACT_HISTORY maxpartners. Created by pair linear/contactbond.
 FixContactHistory::FixContactHistory(LAMMPS *lmp, int narg, char **arg) :
@@ -42,8 +87,8 @@ FixContactHistory::~FixContactHistory()
   atom->delete_callback(id, Atom::GROW);
   atom->delete_callback(id, Atom::RESTART);
   memory->destroy(npartner_);
-  memory->destroy(partner_);
-  memory->destroy(values_);
+  free_slots(partner_);
+  free_slots(values_);
 }
 
 int FixContactHistory::add(int i, tagint partner)
@@ -54,8 +99,8 @@ int FixContactHistory::add(int i, tagint partner)
                "Atom {} has more than {} contacts or bonds: raise the maxpartners keyword "
                "of pair_style linear/contactbond",
                atom->tag[i], maxpartners_);
-  partner_[i][k] = partner;
-  std::fill(values_[i] + k * NFIELD, values_[i] + (k + 1) * NFIELD, 0.0);
+  partner_[k][i] = partner;
+  std::fill(values_[k] + i * NFIELD, values_[k] + (i + 1) * NFIELD, 0.0);
   npartner_[i] = k + 1;
   return k;
 }
@@ -67,17 +112,17 @@ void FixContactHistory::sweep()
   for (int i = 0; i < nlocal; ++i) {
     int kept = 0;
     for (int k = 0; k < npartner_[i]; ++k) {
-      double *rec = values_[i] + k * NFIELD;
+      double *rec = values_[k] + i * NFIELD;
       if (rec[TOUCHED] == 0.0) {
         // A bond whose pair left the neighbor list stretched past the skin: it cannot
         // be evaluated any more, so it is counted as broken.
-        if (rec[STATE] == 1.0 && tag[i] < partner_[i][k]) lost += 1.0;
+        if (rec[STATE] == 1.0 && tag[i] < partner_[k][i]) lost += 1.0;
         continue;
       }
       rec[TOUCHED] = 0.0;
       if (kept != k) {
-        partner_[i][kept] = partner_[i][k];
-        std::copy(rec, rec + NFIELD, values_[i] + kept * NFIELD);
+        partner_[kept][i] = partner_[k][i];
+        std::copy(rec, rec + NFIELD, values_[kept] + i * NFIELD);
       }
       ++kept;
     }
@@ -93,8 +138,8 @@ void FixContactHistory::reduce()
   double local[6] = {0.0, 0.0, broken_tension, broken_shear, lost, 0.0};
   for (int i = 0; i < nlocal; ++i)
     for (int k = 0; k < npartner_[i]; ++k) {
-      if (tag[i] > partner_[i][k]) continue;
-      if (values_[i][k * NFIELD + STATE] == 1.0)
+      if (tag[i] > partner_[k][i]) continue;
+      if (values_[k][i * NFIELD + STATE] == 1.0)
         local[1] += 1.0;
       else
         local[5] += 1.0;
@@ -141,15 +186,20 @@ double FixContactHistory::memory_usage()
 void FixContactHistory::grow_arrays(int nmax)
 {
   memory->grow(npartner_, nmax, "contact_history:npartner");
-  memory->grow(partner_, nmax, maxpartners_, "contact_history:partner");
-  memory->grow(values_, nmax, maxpartners_ * NFIELD, "contact_history:values");
+  partner_ = grow_slots(partner_, nmax_rows_, nmax, maxpartners_, 1);
+  values_ = grow_slots(values_, nmax_rows_, nmax, maxpartners_, (int) NFIELD);
+  if (!partner_ || !values_)
+    error->one(FLERR, "Fix {}: out of memory for the contact records of {} atoms", STYLE, nmax);
+  nmax_rows_ = nmax;
 }
 
 void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
 {
   npartner_[j] = npartner_[i];
-  std::copy(partner_[i], partner_[i] + npartner_[i], partner_[j]);
-  std::copy(values_[i], values_[i] + npartner_[i] * NFIELD, values_[j]);
+  for (int k = 0; k < npartner_[i]; ++k) {
+    partner_[k][j] = partner_[k][i];
+    std::copy(values_[k] + i * NFIELD, values_[k] + (i + 1) * NFIELD, values_[k] + j * NFIELD);
+  }
 }
 
 void FixContactHistory::set_arrays(int i)
@@ -162,8 +212,8 @@ int FixContactHistory::pack_exchange(int i, double *buf)
   int m = 0;
   buf[m++] = ubuf(npartner_[i]).d;
   for (int k = 0; k < npartner_[i]; ++k) {
-    buf[m++] = ubuf(partner_[i][k]).d;
-    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[i][k * NFIELD + v];
+    buf[m++] = ubuf(partner_[k][i]).d;
+    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[k][i * NFIELD + v];
   }
   return m;
 }
@@ -173,8 +223,8 @@ int FixContactHistory::unpack_exchange(int i, double *buf)
   int m = 0;
   npartner_[i] = (int) ubuf(buf[m++]).i;
   for (int k = 0; k < npartner_[i]; ++k) {
-    partner_[i][k] = (tagint) ubuf(buf[m++]).i;
-    for (int v = 0; v < NFIELD; ++v) values_[i][k * NFIELD + v] = buf[m++];
+    partner_[k][i] = (tagint) ubuf(buf[m++]).i;
+    for (int v = 0; v < NFIELD; ++v) values_[k][i * NFIELD + v] = buf[m++];
   }
   return m;
 }
@@ -186,8 +236,8 @@ int FixContactHistory::pack_restart(int i, double *buf)
   int m = 1;
   buf[m++] = npartner_[i];
   for (int k = 0; k < npartner_[i]; ++k) {
-    buf[m++] = (double) partner_[i][k];
-    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[i][k * NFIELD + v];
+    buf[m++] = (double) partner_[k][i];
+    for (int v = 0; v < NFIELD; ++v) buf[m++] = values_[k][i * NFIELD + v];
   }
   buf[0] = m;
   return m;
@@ -214,8 +264,8 @@ void FixContactHistory::unpack_restart(int i, int nth)
                TOUCHED + 1, (int) NFIELD);
   npartner_[i] = count;
   for (int k = 0; k < count; ++k) {
-    partner_[i][k] = (tagint) extra[i][m++];
-    double *rec = values_[i] + k * NFIELD;
+    partner_[k][i] = (tagint) extra[i][m++];
+    double *rec = values_[k] + i * NFIELD;
     for (int v = 0; v < nfield; ++v) rec[v] = extra[i][m++];
     std::fill(rec + nfield, rec + NFIELD, 0.0);
     rec[TOUCHED] = 0.0;

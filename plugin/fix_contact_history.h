@@ -46,15 +46,14 @@ class FixContactHistory : public Fix {
 
   int find(int i, tagint partner) const
   {
-    const tagint *p = partner_[i];
     for (int k = 0; k < npartner_[i]; ++k)
-      if (p[k] == partner) return k;
+      if (partner_[k][i] == partner) return k;
     return -1;
   }
   int add(int i, tagint partner);
-  double *record(int i, int k) { return values_[i] + k * NFIELD; }
+  double *record(int i, int k) { return values_[k] + (std::size_t) i * NFIELD; }
   int count(int i) const { return npartner_[i]; }
-  tagint partner(int i, int k) const { return partner_[i][k]; }
+  tagint partner(int i, int k) const { return partner_[k][i]; }
   // Drops every record of an owned atom that the last pair computation did not keep.
   void sweep();
 
@@ -66,7 +65,9 @@ class FixContactHistory : public Fix {
 
  private:
   int maxpartners_;
+  int nmax_rows_ = 0;    // atoms allocated in partner_ and values_
   int *npartner_;
+  // Slot-major: partner_[k][i] is atom i's k-th partner ID, values_[k] + i * NFIELD its record.
   tagint **partner_;
   double **values_;
   double created_;    // bonds created, identical on every rank
