@@ -8,8 +8,9 @@ TOML layout (units in the key names; every key optional, unknown keys refused)::
     [strata.particles]   d_min_mm, d_max_mm, density_kg_m3, target_porosity, seed, allow_small_res
     [strata.contacts]    kn_N_per_m, ks_N_per_m, friction, wall_kn_N_per_m, wall_ks_N_per_m,
                          wall_friction, damping
-    [strata.bonds]       enabled, tensile_strength_N, shear_strength_N, gap_tolerance
-    [coupling]           interval_s, duration_s, cell_mm, soil, water_table_mm, flow_method,
+    [strata.bonds]       enabled, tensile_strength_N, shear_strength_N (or tensile_strength_Pa,
+                         shear_strength_Pa: stresses over the bond section), gap_tolerance
+    [coupling]           interval_s, duration_s, cell_mm, soil, water_table_mm, flow_method, damping,
                          snapshot_every, checkpoint_every (both in coupling intervals),
                          timestep_s, max_speed_m_s, engine ("lammps" or "liggghts": the DEM code
                          that runs the strata stage, see coupling/engines), liggghts_cohesion_J_m3
@@ -41,6 +42,10 @@ class CouplingSettings:
     ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
     between disks, engine liggghts only (0: none). ``engine``: the
     DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
+    ``damping``: PFC local damping during the leakage run; None keeps the bed's
+    (``strata.contacts.damping``). PFC practice: a bed is prepared quasi-statically with
+    heavy damping, and a flow is then run with less, since local damping slows every
+    falling grain (0.7 leaves 0.3 g of free fall) and stabilises the arches over an opening.
     """
 
     interval: float = 0.01
@@ -55,6 +60,7 @@ class CouplingSettings:
     max_speed: float = 20.0
     engine: str = "lammps"
     liggghts_cohesion: float = 0.0
+    damping: float | None = None
 
     def __post_init__(self) -> None:
         checks = [
@@ -75,6 +81,9 @@ class CouplingSettings:
             ("coupling.liggghts_cohesion_J_m3", self.liggghts_cohesion,
              self.liggghts_cohesion == 0 or self.engine == "liggghts",
              "0 unless coupling.engine = 'liggghts' (the LAMMPS engine's cohesion is its bonds)"),
+            ("coupling.damping", self.damping,
+             self.damping is None or (isinstance(self.damping, (int, float)) and 0 <= self.damping < 1),
+             "in [0, 1) (PFC local damping; leave it out to keep strata.contacts.damping)"),
         ]
         for name, value, ok, allowed in checks:
             if not ok:
@@ -123,6 +132,12 @@ class RunConfig:
         return self.coupling.timestep or stable_timestep(self.strata)
 
     @property
+    def leakage_damping(self) -> float:
+        """PFC local damping of the leakage run: ``coupling.damping``, else the bed's."""
+        d = self.coupling.damping
+        return self.strata.contacts.damping if d is None else float(d)
+
+    @property
     def water_table(self) -> float:
         w = self.coupling.water_table
         return self.strata.domain.height if w is None else w
@@ -142,7 +157,7 @@ COUPLING_KEYS = {
     "water_table_mm": ("water_table", 1e-3), "snapshot_every": ("snapshot_every", None),
     "checkpoint_every": ("checkpoint_every", None), "flow_method": ("flow_method", None),
     "timestep_s": ("timestep", 1.0), "max_speed_m_s": ("max_speed", 1.0), "engine": ("engine", None),
-    "liggghts_cohesion_J_m3": ("liggghts_cohesion", 1.0),
+    "liggghts_cohesion_J_m3": ("liggghts_cohesion", 1.0), "damping": ("damping", 1.0),
 }
 
 

@@ -146,6 +146,8 @@ def test_two_ranks_give_the_same_inrush_and_loads(tiny, bed_cache, tmp_path):
     ("[coupling]\nbogus = 1\n", "coupling.bogus"),
     ("[coupling]\ninterval_s = -1\n", "coupling.interval_s"),
     ("[coupling]\ntimestep_s = 0.1\n", "coupling.timestep_s"),
+    ("[coupling]\ndamping = 1.0\n", "coupling.damping"),
+    ("[coupling]\ndamping = -0.1\n", "coupling.damping"),
     ("[strata.particles]\nd_min_mm = 5\nd_max_mm = 3\n", "particles.d_max"),
     ("[strata.domain]\nwidth_mm = 'wide'\n", "strata.domain.width_mm"),
     ("[nonsense]\n", "nonsense"),
@@ -160,3 +162,18 @@ def test_bad_run_config_names_the_key(tmp_path, text, key):
 def test_missing_config_file_is_named(tmp_path):
     with pytest.raises(FileNotFoundError, match="nothere.toml"):
         load_run_config(tmp_path / "nothere.toml")
+
+
+def test_leakage_damping_overrides_the_beds_only_in_the_leakage_deck(tmp_path):
+    from coupling.engines.lammps import leak_variables
+    from coupling.leakage import flow_setup
+
+    path = tmp_path / "damped.toml"
+    path.write_text((EXAMPLES / "tiny.toml").read_text() + "\n")
+    base = load_run_config(path)
+    lighter = dataclasses.replace(base, coupling=dataclasses.replace(base.coupling, damping=0.3))
+    setup = flow_setup(base, 0.2)
+    assert leak_variables(base, setup, tmp_path)["damping"] == base.strata.contacts.damping
+    assert leak_variables(lighter, setup, tmp_path)["damping"] == 0.3
+    # The bed (and its cache key) is the bed's damping's: the override is a leakage setting.
+    assert lighter.strata.bed_key() == base.strata.bed_key()

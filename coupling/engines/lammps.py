@@ -20,7 +20,7 @@ def leak_variables(config, setup, out: pathlib.Path) -> dict[str, object]:
     g = setup.grid
     steps = config.steps_per_interval
     ring = config.strata.tunnel_geometry
-    return dict(model_variables(config.strata), dt=config.timestep,
+    return dict(model_variables(config.strata), damping=config.leakage_damping, dt=config.timestep,
                 grid=f"{g.x0} {g.y0} {g.dx} {g.dy} {g.nx} {g.ny}", gamma_w=GAMMA_W,
                 water_table=config.water_table,
                 # A disk counts as inrush once its centre is a smallest radius inside the ring.

@@ -326,7 +326,7 @@ def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, firs
     steps = config.steps_per_interval
     names = ("width", "kn", "ks", "friction", "wall_kn", "wall_ks", "wall_friction", "damping", "skin",
              "tunnel_cx", "tunnel_cy")
-    model = model_variables(strata)
+    model = dict(model_variables(strata), damping=config.leakage_damping)
     ced = config.coupling.liggghts_cohesion
     return dict({k: model[k] for k in names}, data=data, dt=config.timestep, ring_stl=stl,
                 cohesion="sjkr" if ced > 0 else "off", cohesion_energy_density=ced,
