@@ -28,7 +28,8 @@ def _row(cells) -> str:
 
 
 def _load(section: dict) -> str:
-    return f"load {section['section']['loadavg_before'][0]:g}"
+    when = section["section"].get("finished_utc")
+    return f"load {section['section']['loadavg_before'][0]:g}" + (f", {when}" if when else "")
 
 
 def results_table(results: dict) -> str:
@@ -37,7 +38,8 @@ def results_table(results: dict) -> str:
     lines = [f"Measured {env['started_utc']} on {env['cpus']} cores, load average "
              f"{env['loadavg_1_5_15'][0]:g} at the start (other jobs share the machine). "
              "Ratios are per-repeat ratios inside one process (1 vs 2 ranks: neighbouring launches), "
-             "as median (min-max); CPU time of the process unless marked wall.", "",
+             "as median (min-max); CPU time of the process unless marked wall."
+             + (" Sections re-measured later (`--merge`) say when." if "merged_into" in results else ""), "",
              _row(["comparison", "measured", "target", "met", "notes"]), _row(["---"] * 5)]
     if "coupled" in s and "error" not in s["coupled"]:
         c = s["coupled"]
