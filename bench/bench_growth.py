@@ -6,7 +6,8 @@ on the floor, every neighbour bonded by ``fix bond/contacts``, pair linear/conta
 alternate between them (rotating order), each block holding about the same number of
 atom-steps, so all sizes see the same machine load. The cost per simulated second is the CPU
 time of a step over the timestep; the exponent b of cost = a N^b is fitted to the medians
-(least squares in log-log; linear growth is b = 1).
+(least squares in log-log; linear growth is b = 1). The same lattice under LAMMPS' own
+pair granular, timed in the same rotation, gives the machine's own growth as a reference.
 
 Peak memory is measured apart: one child process per size builds that bed alone, runs a
 block and reports its peak resident size (``resource.getrusage``: ``ru_maxrss``) and how much
@@ -33,15 +34,18 @@ HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 CASE = "touching/contactbond_bonded"
+# The same lattice under LAMMPS' own pair granular: how the machine alone (caches, memory)
+# makes the cost per disk grow with the bed, the reference for cavein's exponent.
+REFERENCE = "touching/granular_newton_on"
 
 
-def open_bed(atoms: int):
-    """A bonded touching lattice of ``atoms`` disks (bench_bonded's bed and deck)."""
+def open_bed(atoms: int, case: str = CASE):
+    """A touching lattice of ``atoms`` disks (bench_bonded's bed and deck), ``case`` of bench_bonded."""
     from bench_bonded import start, write_beds
 
     workdir = pathlib.Path(tempfile.mkdtemp(prefix=f"cavein-bench-growth-{atoms}-"))
     boxes = write_beds(workdir, atoms)
-    return start(CASE, workdir, boxes["touching"])
+    return start(case, workdir, boxes["touching"])
 
 
 def resident_bytes() -> int:
@@ -89,21 +93,24 @@ def main() -> None:
 
     from bench_drag import DT
 
-    instances = {n: open_bed(n) for n in args.sizes}
-    atoms = {n: int(lmp.get_natoms()) for n, lmp in instances.items()}
+    keys = [(case, n) for case in (CASE, REFERENCE) for n in args.sizes]
+    instances = {(case, n): open_bed(n, case) for case, n in keys}
+    atoms = {n: int(instances[(CASE, n)].get_natoms()) for n in args.sizes}
     steps = {n: max(10, int(args.atom_steps / atoms[n])) for n in args.sizes}
-    cpu = {n: [] for n in args.sizes}
-    order = list(args.sizes)
+    cpu = {key: [] for key in keys}
     for repeat in range(args.repeats):
-        shift = repeat % len(order)
-        for n in (order[shift:] + order[:shift])[:: 1 if repeat % 2 == 0 else -1]:
+        shift = repeat % len(keys)
+        for case, n in (keys[shift:] + keys[:shift])[:: 1 if repeat % 2 == 0 else -1]:
             c0 = time.process_time()
-            instances[n].command(f"run {steps[n]} pre no post no")
-            cpu[n].append((time.process_time() - c0) / steps[n])
+            instances[(case, n)].command(f"run {steps[n]} pre no post no")
+            cpu[(case, n)].append((time.process_time() - c0) / steps[n])
     for lmp in instances.values():
         lmp.close()
-    per_second = {n: statistics.median(cpu[n]) / DT for n in args.sizes}
+    per_second = {n: statistics.median(cpu[(CASE, n)]) / DT for n in args.sizes}
+    reference = {n: statistics.median(cpu[(REFERENCE, n)]) / DT for n in args.sizes}
     a, b = fit_power_law([atoms[n] for n in args.sizes], [per_second[n] for n in args.sizes])
+    _, b_ref = fit_power_law([atoms[n] for n in args.sizes], [reference[n] for n in args.sizes])
+    cpu = {n: cpu[(CASE, n)] for n in args.sizes}
 
     memory = [json.loads(subprocess.run([sys.executable, __file__, "--memory-run", str(n)], check=True,
                                         capture_output=True, text=True).stdout) for n in args.sizes]
@@ -117,6 +124,8 @@ def main() -> None:
             n: {"median": per_second[n], "min": min(cpu[n]) / DT, "max": max(cpu[n]) / DT} for n in args.sizes},
         "atom_steps_per_cpu_second": {n: atoms[n] / statistics.median(cpu[n]) for n in args.sizes},
         "power_law_exponent": b, "power_law_prefactor": a,
+        "reference": {"case": REFERENCE, "power_law_exponent": b_ref,
+                      "atom_steps_per_cpu_second": {n: atoms[n] / (reference[n] * DT) for n in args.sizes}},
         "peak_memory": memory,
         "peak_memory_bytes_per_atom_slope": float(slope),
         "peak_memory_fixed_bytes_intercept": float(intercept),

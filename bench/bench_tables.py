@@ -77,7 +77,9 @@ def results_table(results: dict) -> str:
         costs = ", ".join(f"{int(n) // 1000}k: {v['median']:.3g}" for n, v in g["cpu_seconds_per_simulated_second"].items())
         lines.append(_row(["4. growth: CPU s per simulated s (bonded lattice, dt 0.5 us)", costs,
                            "exponent ~1", f"exponent {g['power_law_exponent']:.2f}",
-                           f"memory {g['bed_resident_bytes_per_atom_slope'] / 1e3:.2f} kB/disk held "
+                           (f"LAMMPS pair granular on the same lattice: exponent "
+                            f"{g['reference']['power_law_exponent']:.2f}; " if "reference" in g else "")
+                           + f"memory {g['bed_resident_bytes_per_atom_slope'] / 1e3:.2f} kB/disk held "
                            f"(peak RSS {g['peak_memory'][-1]['peak_rss_bytes'] / 2**20:.0f} MiB at "
                            f"{g['peak_memory'][-1]['atoms'] // 1000}k); {_load(g)}"]))
     if "flow" in s and "error" not in s["flow"]:
