@@ -39,7 +39,9 @@ def results_table(results: dict) -> str:
              f"{env['loadavg_1_5_15'][0]:g} at the start (other jobs share the machine). "
              "Ratios are per-repeat ratios inside one process (1 vs 2 ranks: neighbouring launches), "
              "as median (min-max); CPU time of the process unless marked wall."
-             + (" Sections re-measured later (`--merge`) say when." if "merged_into" in results else ""), "",
+             + (f" Only the sections dated in their notes were measured then (`--merge`); the others come "
+                f"from the run started {(results['merged_into'].get('environment') or {}).get('started_utc', '?')}."
+                if "merged_into" in results else ""), "",
              _row(["comparison", "measured", "target", "met", "notes"]), _row(["---"] * 5)]
     if "coupled" in s and "error" not in s["coupled"]:
         c = s["coupled"]
