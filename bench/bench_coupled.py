@@ -38,6 +38,7 @@ import numpy as np
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from bench_strata import DEFAULT_CACHE, bench_bed, bench_config, run_json, timing_breakdown  # noqa: E402
+from bench_json import emit  # noqa: E402
 
 TINY = HERE.parent / "examples" / "tiny.toml"
 
@@ -250,10 +251,7 @@ def main() -> None:
         tiny = {"1": launch(1, args, "--tiny-run"), "2": launch(2, args, "--tiny-run")}
         report["tiny_run_leakage"] = dict(tiny, speedup_2_over_1_ranks=tiny["1"]["wall_seconds"]
                                           / tiny["2"]["wall_seconds"])
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

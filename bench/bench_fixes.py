@@ -19,12 +19,12 @@ the neighbour-list builds of one interval of each case.
 from __future__ import annotations
 
 import argparse
-import json
 import pathlib
 import statistics
 import sys
 import tempfile
 import time
+from bench_json import emit  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -101,10 +101,7 @@ def main() -> None:
                                           for case in ("all", "inrush", "inrush_every_tenth")},
         "steps_per_interval": steps_per_interval,
     }
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import tempfile
 import time
 
 import numpy as np
+from bench_json import emit  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -133,10 +134,7 @@ def main() -> None:
         # size across building and running the bed is the steadier per-disk figure.
         "bed_resident_bytes_per_atom_slope": float(held),
     }
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

@@ -21,12 +21,12 @@ processes are reported too. Ratios are taken within one repeat.
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import pathlib
 import statistics
 import tempfile
 import time
+from bench_json import emit  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 DEFAULT_CACHE = pathlib.Path("/tmp/cavein-bench-beds")
@@ -124,10 +124,7 @@ def main() -> None:
     args.cache = args.cache.resolve()
     args.cache.mkdir(parents=True, exist_ok=True)
     report = measure(args)
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

@@ -29,6 +29,7 @@ import time
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from bench_strata import run_json, timing_breakdown  # noqa: E402
+from bench_json import emit  # noqa: E402
 
 QUICK = HERE.parent / "examples" / "quick.toml"
 
@@ -132,10 +133,7 @@ def main() -> None:
         "lammps_timing_percent": {"1": one[-1]["lammps_timing_percent"], "2": two[-1]["lammps_timing_percent"]},
         "launches": launches,
     }
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

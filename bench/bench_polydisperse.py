@@ -22,7 +22,6 @@ rotating order; CPU time of this process is compared. Prints one JSON object.
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import pathlib
 import re
@@ -36,6 +35,7 @@ import coupling  # noqa: F401  (loads libmpi)
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 from bench_strata import timing_breakdown  # noqa: E402
+from bench_json import emit  # noqa: E402
 
 SIZES = {"fine": (0.00025, 0.0025), "coarse": (0.0048, 0.0072)}   # m: paper.toml, quick.toml
 PACK_STEPS = {"expand_steps": 4000, "relax_steps": 1000, "settle_steps": 1000}
@@ -203,10 +203,7 @@ def main() -> None:
         "neighbours": {case: neighbour_stats(logs[case]) for case in cases},
         "lammps_timing_percent": {case: timing_breakdown(logs[case]) for case in cases},
     }
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":

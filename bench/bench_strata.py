@@ -27,6 +27,7 @@ import statistics
 import subprocess
 import sys
 import time
+from bench_json import emit  # noqa: E402
 
 HERE = pathlib.Path(__file__).resolve().parent
 DEFAULT_CACHE = pathlib.Path("/tmp/cavein-bench-beds")
@@ -226,10 +227,7 @@ def main() -> None:
     if "2_slabs" in runs:
         report["speed_slabs_over_default_2_ranks_wall"] = {
             c: speedup("2_slabs", "2", c, "wall") for c in ("bonded", "unbonded")}
-    text = json.dumps(report, indent=2)
-    print(text)
-    if args.out:
-        args.out.write_text(text + "\n")
+    emit(report, args.out)
 
 
 if __name__ == "__main__":
