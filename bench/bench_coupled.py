@@ -52,7 +52,7 @@ def run_config():
 def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path):
     """An instance set up as ``run_leakage`` sets it up, the wall open, the first field in."""
     from coupling.decks import run_deck
-    from coupling.leakage import leak_variables, open_wall
+    from coupling.engines.lammps import leak_variables, open_wall
     from coupling.plugin import DarcyDragFix
     from coupling.strata.bed import open_bed
 

@@ -28,8 +28,6 @@ from coupling.grid import CellGrid
 from coupling.output_atomic import write_json_atomic
 from coupling.permeability import SOILS, KozenyCarman, porosity_3d_from_area
 from coupling.run_config import RunConfig
-# Older callers (bench/bench_coupled.py) drive LAMMPS by hand with these two.
-from coupling.engines.lammps import leak_variables, open_wall  # noqa: F401
 
 STATE = "checkpoint.json"
 
