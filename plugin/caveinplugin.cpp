@@ -134,6 +134,7 @@ CAVEIN_EXPORT int cavein_contact_records(void *handle, int capacity, int *itag, 
   auto *lmp = static_cast<LAMMPS *>(handle);
   auto *hist = dynamic_cast<FixContactHistory *>(lmp->modify->get_fix_by_id(FixContactHistory::ID));
   if (!hist) return -1;
+  hist->flush();
   const int nlocal = lmp->atom->nlocal;
   const tagint *tag = lmp->atom->tag;
   int n = 0;

@@ -4,6 +4,7 @@
 #include "comm.h"
 #include "error.h"
 #include "memory.h"
+#include "neigh_list.h"
 
 #include <algorithm>
 #include <cstdint>
@@ -17,12 +18,9 @@
 using namespace LAMMPS_NS;
 
 namespace {
-// The records of a pair are read and written at both of its atoms on every step. Stored
-// atom-major (a row of maxpartners records per atom, about 1 kB), the few records in use
-// were spread over the whole table, and the cost of a step per atom rose with the bed
-// (bench/bench_growth.py: 5.3 M atom-steps/s at 5k atoms, 2.7 M at 80k, where LAMMPS'
-// pair granular stays flat). So the records are stored slot-major, in 2 MB-aligned blocks
-// marked for transparent huge pages (Linux: enabled "always" or "madvise") before first use.
+// The per-atom records are touched only at list builds, migration and restarts, but they
+// are still stored slot-major, in 2 MB-aligned blocks marked for transparent huge pages
+// (Linux: enabled "always" or "madvise"): a build reads them in atom order, slot by slot.
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
 // Slot-major storage: slot k of every atom is contiguous (atom i at slots[k] + i * width),
@@ -91,48 +89,131 @@ FixContactHistory::~FixContactHistory()
   free_slots(values_);
 }
 
-int FixContactHistory::add(int i, tagint partner)
+int FixContactHistory::setmask()
 {
-  const int k = npartner_[i];
-  if (k == maxpartners_)
-    error->one(FLERR,
-               "Atom {} has more than {} contacts or bonds: raise the maxpartners keyword "
-               "of pair_style linear/contactbond",
-               atom->tag[i], maxpartners_);
-  partner_[k][i] = partner;
-  std::fill(values_[k] + i * NFIELD, values_[k] + (i + 1) * NFIELD, 0.0);
-  npartner_[i] = k + 1;
-  return k;
+  return FixConst::POST_NEIGHBOR | FixConst::MIN_POST_NEIGHBOR;
 }
 
-void FixContactHistory::sweep()
+void FixContactHistory::too_many(tagint atom_id) const
+{
+  error->one(FLERR,
+             "Atom {} has more than {} contacts or bonds: raise the maxpartners keyword of "
+             "pair_style linear/contactbond",
+             atom_id, maxpartners_);
+}
+
+void FixContactHistory::append(int i, tagint partner, const double *rec)
+{
+  const int k = npartner_[i];
+  if (k == maxpartners_) too_many(atom->tag[i]);
+  partner_[k][i] = partner;
+  std::copy(rec, rec + NFIELD, values_[k] + (std::size_t) i * NFIELD);
+  npartner_[i] = k + 1;
+}
+
+// A new list: flush what the old one held (no index has changed if no callback did it),
+// and let the next pair computation rebuild the store on the new list.
+void FixContactHistory::post_neighbor()
+{
+  flush();
+  built_ = false;
+}
+
+// Between runs the per-atom records are the truth: commands may add, delete or move atoms.
+void FixContactHistory::post_run()
+{
+  flush();
+  built_ = false;
+}
+
+void FixContactHistory::build(NeighList *list)
 {
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
-  for (int i = 0; i < nlocal; ++i) {
-    int kept = 0;
-    for (int k = 0; k < npartner_[i]; ++k) {
-      double *rec = values_[k] + i * NFIELD;
-      if (rec[TOUCHED] == 0.0) {
-        // A bond whose pair left the neighbor list stretched past the skin: it cannot
-        // be evaluated any more, so it is counted as broken.
-        if (rec[STATE] == 1.0 && tag[i] < partner_[k][i]) lost += 1.0;
-        continue;
-      }
-      rec[TOUCHED] = 0.0;
-      if (kept != k) {
-        partner_[kept][i] = partner_[k][i];
-        std::copy(rec, rec + NFIELD, values_[kept] + i * NFIELD);
-      }
-      ++kept;
+  // TOUCHED marks the per-atom records claimed by a listed pair; the others are dropped.
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < npartner_[i]; ++k) values_[k][(std::size_t) i * NFIELD + TOUCHED] = 0.0;
+
+  const int inum = list->inum;
+  first_.resize(inum + 1);
+  first_[0] = 0;
+  for (int ii = 0; ii < inum; ++ii) first_[ii + 1] = first_[ii] + list->numneigh[list->ilist[ii]];
+  slot_.assign(first_[inum], -1);
+  pool_.clear();
+  ends_.clear();
+  live_.assign(nlocal, 0);
+  nlocal_built_ = nlocal;
+
+  for (int ii = 0; ii < inum; ++ii) {
+    const int i = list->ilist[ii];
+    const int *jlist = list->firstneigh[i];
+    int *row = slots(ii);
+    for (int jj = 0; jj < list->numneigh[i]; ++jj) {
+      const int j = jlist[jj] & NEIGHMASK;
+      const int ki = find(i, tag[j]);
+      const int kj = j < nlocal ? find(j, tag[i]) : -1;
+      if (ki < 0 && kj < 0) continue;
+      double *src = ki >= 0 ? record(i, ki) : record(j, kj);
+      src[TOUCHED] = 1.0;
+      if (kj >= 0) record(j, kj)[TOUCHED] = 1.0;
+      row[jj] = (int) ends_.size();
+      pool_.insert(pool_.end(), src, src + NFIELD);
+      ends_.push_back({i, j, tag[i], tag[j]});
+      ++live_[i];
+      if (j < nlocal) ++live_[j];
     }
-    npartner_[i] = kept;
   }
+  // A bond whose pair left the neighbor list (stretched past the skin) can no longer be
+  // evaluated, so it is counted as broken, on the rank owning its lower-ID atom.
+  for (int i = 0; i < nlocal; ++i)
+    for (int k = 0; k < npartner_[i]; ++k) {
+      const double *rec = record(i, k);
+      if (rec[TOUCHED] == 0.0 && rec[STATE] == 1.0 && tag[i] < partner_[k][i]) lost += 1.0;
+    }
+  built_ = true;
+  dirty_ = true;    // the unclaimed per-atom records are gone from the truth
   stale_ = true;
+}
+
+int FixContactHistory::create(int &slot, int i, int j)
+{
+  const int nlocal = nlocal_built_;
+  if (++live_[i] > maxpartners_) too_many(atom->tag[i]);
+  if (j < nlocal && ++live_[j] > maxpartners_) too_many(atom->tag[j]);
+  slot = (int) ends_.size();
+  pool_.resize(pool_.size() + NFIELD, 0.0);
+  pool_[(std::size_t) slot * NFIELD + TOUCHED] = 1.0;
+  ends_.push_back({i, j, atom->tag[i], atom->tag[j]});
+  return slot;
+}
+
+void FixContactHistory::drop(int &slot)
+{
+  const Ends &e = ends_[slot];
+  --live_[e.i];
+  if (e.j < nlocal_built_) --live_[e.j];
+  pool_[(std::size_t) slot * NFIELD + TOUCHED] = 0.0;
+  slot = -1;
+}
+
+void FixContactHistory::flush()
+{
+  if (!dirty_) return;
+  for (int i = 0; i < nlocal_built_; ++i) npartner_[i] = 0;
+  const std::size_t n = ends_.size();
+  for (std::size_t s = 0; s < n; ++s) {
+    const double *rec = pool_.data() + s * NFIELD;
+    if (rec[TOUCHED] == 0.0) continue;
+    const Ends &e = ends_[s];
+    append(e.i, e.tj, rec);
+    if (e.j < nlocal_built_) append(e.j, e.ti, rec);
+  }
+  dirty_ = false;
 }
 
 void FixContactHistory::reduce()
 {
+  flush();
   const int nlocal = atom->nlocal;
   const tagint *tag = atom->tag;
   double local[6] = {0.0, 0.0, broken_tension, broken_shear, lost, 0.0};
@@ -180,11 +261,14 @@ void FixContactHistory::restart(char *buf)
 
 double FixContactHistory::memory_usage()
 {
-  return (double) atom->nmax * (sizeof(int) + maxpartners_ * (sizeof(tagint) + NFIELD * sizeof(double)));
+  const double per_atom = sizeof(int) + maxpartners_ * (sizeof(tagint) + NFIELD * sizeof(double));
+  return atom->nmax * per_atom + sizeof(int) * (first_.capacity() + slot_.capacity() + live_.capacity()) +
+      sizeof(double) * pool_.capacity() + sizeof(Ends) * ends_.capacity();
 }
 
 void FixContactHistory::grow_arrays(int nmax)
 {
+  flush();    // indices hold, only the arrays move
   memory->grow(npartner_, nmax, "contact_history:npartner");
   partner_ = grow_slots(partner_, nmax_rows_, nmax, maxpartners_, 1);
   values_ = grow_slots(values_, nmax_rows_, nmax, maxpartners_, (int) NFIELD);
@@ -195,6 +279,7 @@ void FixContactHistory::grow_arrays(int nmax)
 
 void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
 {
+  before_index_change();
   npartner_[j] = npartner_[i];
   for (int k = 0; k < npartner_[i]; ++k) {
     partner_[k][j] = partner_[k][i];
@@ -204,11 +289,13 @@ void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
 
 void FixContactHistory::set_arrays(int i)
 {
+  before_index_change();
   npartner_[i] = 0;
 }
 
 int FixContactHistory::pack_exchange(int i, double *buf)
 {
+  before_index_change();
   int m = 0;
   buf[m++] = ubuf(npartner_[i]).d;
   for (int k = 0; k < npartner_[i]; ++k) {
@@ -220,6 +307,7 @@ int FixContactHistory::pack_exchange(int i, double *buf)
 
 int FixContactHistory::unpack_exchange(int i, double *buf)
 {
+  before_index_change();
   int m = 0;
   npartner_[i] = (int) ubuf(buf[m++]).i;
   for (int k = 0; k < npartner_[i]; ++k) {
@@ -233,6 +321,7 @@ int FixContactHistory::unpack_exchange(int i, double *buf)
 // the partner ID and the fields. IDs are stored as doubles, exact below 2^53.
 int FixContactHistory::pack_restart(int i, double *buf)
 {
+  flush();    // restart files written during a run (restart command) see the current step
   int m = 1;
   buf[m++] = npartner_[i];
   for (int k = 0; k < npartner_[i]; ++k) {
@@ -274,6 +363,7 @@ void FixContactHistory::unpack_restart(int i, int nth)
 
 int FixContactHistory::size_restart(int i)
 {
+  flush();
   return 2 + npartner_[i] * (1 + NFIELD);
 }
 

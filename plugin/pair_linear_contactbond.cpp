@@ -207,14 +207,6 @@ double PairLinearContactBond::init_one(int i, int j)
   return 2.0 * maxrad_;
 }
 
-// Index of the record of pair (i, j) on owned atom i, or -1; created if asked.
-int PairLinearContactBond::record_pair(int i, int j, bool create)
-{
-  const int k = history_->find(i, atom->tag[j]);
-  if (k >= 0 || !create) return k;
-  return history_->add(i, atom->tag[j]);
-}
-
 void PairLinearContactBond::compute(int eflag, int vflag)
 {
   ev_init(eflag, vflag);
@@ -233,23 +225,29 @@ void PairLinearContactBond::compute(int eflag, int vflag)
   const int inum = list->inum;
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
+  // Records are read in list order from the pair store, rebuilt after each list build.
+  if (hist.needs_build()) hist.build(list);
+  hist.touch();
 
   for (int ii = 0; ii < inum; ++ii) {
     const int i = ilist[ii];
     const int *jlist = firstneigh[i];
+    int *slots = hist.slots(ii);
     for (int jj = 0; jj < numneigh[i]; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
       const double dxij = x[i][0] - x[j][0], dyij = x[i][1] - x[j][1];
       const double rsq = dxij * dxij + dyij * dyij;
       const double radsum = radius[i] + radius[j];
       const bool touching = rsq < radsum * radsum;
-      if (!touching && hist.count(i) == 0) continue;
-      int ki = record_pair(i, j, false);
-      if (!touching && (ki < 0 || hist.record(i, ki)[H::STATE] != 1.0)) continue;
-      if (rsq == 0.0) continue;
-      if (ki < 0) ki = record_pair(i, j, true);
-      const int kj = j < nlocal ? record_pair(j, i, true) : -1;
-      double *rec = hist.record(i, ki);
+      int &slot = slots[jj];
+      if (!touching && slot < 0) continue;
+      // An open contact that was never bonded, or whose bond broke, keeps no record.
+      if ((!touching && hist.pair_record(slot)[H::STATE] != 1.0) || rsq == 0.0) {
+        if (slot >= 0) hist.drop(slot);
+        continue;
+      }
+      if (slot < 0) hist.create(slot, i, j);
+      double *rec = hist.pair_record(slot);
 
       // Canonical order (a = lower atom ID): every copy of the pair, on any rank, runs the
       // same operations on the same numbers, so both records stay bitwise identical and
@@ -317,13 +315,14 @@ void PairLinearContactBond::compute(int eflag, int vflag)
         if (!bonded) fn = std::max(fn, 0.0);
       }
 
-      rec[H::SLIP] = keep ? slip : 0.0;
+      if (!keep) {
+        hist.drop(slot);
+        continue;
+      }
+      rec[H::SLIP] = slip;
       rec[H::FN] = fn;
       rec[H::FS] = fs;
-      rec[H::TOUCHED] = keep ? 1.0 : 0.0;
       rec[H::ROLL] = roll;
-      if (kj >= 0) std::copy(rec, rec + H::NFIELD, hist.record(j, kj));
-      if (!keep) continue;
 
       // Force and torque on a; b gets the opposite force and the torque of its own arm.
       const double fxa = fn * nx + fs * tx, fya = fn * ny + fs * ty;
@@ -340,7 +339,6 @@ void PairLinearContactBond::compute(int eflag, int vflag)
         ev_tally_xyz(i, j, nlocal, 0, 0.0, 0.0, sign_i * fxa, sign_i * fya, 0.0, dxij, dyij, 0.0);
     }
   }
-  hist.sweep();
 }
 
 double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, double tensile, double shear,
@@ -355,10 +353,14 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
   const int nlocal = atom->nlocal;
   double created = 0.0;
 
+  FixContactHistory &hist = *history_;
+  if (hist.needs_build()) hist.build(list);
+  hist.touch();
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
     const int *jlist = list->firstneigh[i];
+    int *slots = hist.slots(ii);
     for (int jj = 0; jj < list->numneigh[i]; ++jj) {
       const int j = jlist[jj] & NEIGHMASK;
       if (!(mask[j] & groupbit)) continue;
@@ -367,9 +369,10 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
       const double dx = x[a][0] - x[b][0], dy = x[a][1] - x[b][1];
       const double gap = std::sqrt(dx * dx + dy * dy) - (radius[a] + radius[b]);
       if (!(gap < tolerance * std::min(radius[a], radius[b]))) continue;
-      const int ki = record_pair(i, j, true);
-      double *rec = history_->record(i, ki);
-      if (rec[FixContactHistory::STATE] == 1.0) continue;
+      int &slot = slots[jj];
+      if (slot < 0) hist.create(slot, i, j);
+      double *rec = hist.pair_record(slot);
+      if (rec[H::STATE] == 1.0) continue;
       rec[H::STATE] = 1.0;
       // Bonding must not change any force: an overlapping pair keeps its compression,
       // a pair with an open gap becomes force-free at that gap.
@@ -379,7 +382,6 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
       const double section = thickness > 0.0 ? 2.0 * std::min(radius[a], radius[b]) * thickness : 1.0;
       rec[H::TENSILE] = tensile * section;
       rec[H::SHEAR] = shear * section;
-      if (j < nlocal) std::copy(rec, rec + H::NFIELD, history_->record(j, record_pair(j, i, true)));
       if (a < nlocal) created += 1.0;
     }
   }

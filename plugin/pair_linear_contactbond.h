@@ -38,7 +38,6 @@ class PairLinearContactBond : public Pair {
 
   void allocate();
   double parse_value(const char *keyword, const char *text);
-  int record_pair(int i, int j, bool create);
 };
 
 }    // namespace LAMMPS_NS
