@@ -5,6 +5,7 @@ add_library(caveinplugin MODULE
   pair_linear_contactbond.cpp
   fix_contact_history.cpp
   fix_bond_contacts.cpp
+  fix_evaporate_gate.cpp
   disk_cell_overlap.cpp)
 
 target_include_directories(caveinplugin PRIVATE ${CAVEIN_HEADER_DIRS})

@@ -6,6 +6,7 @@
 #include "fix_bond_contacts.h"
 #include "fix_contact_history.h"
 #include "fix_darcy_drag.h"
+#include "fix_evaporate_gate.h"
 #include "atom.h"
 #include "force.h"
 #include "pair_linear_contactbond.h"
@@ -47,6 +48,11 @@ Fix *bond_contacts_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixBondContacts(lmp, argc, argv);
 }
 
+Fix *evaporate_gate_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixEvaporateGate(lmp, argc, argv);
+}
+
 Fix *contact_history_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixContactHistory(lmp, argc, argv);
@@ -80,6 +86,11 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "bond/contacts";
   plugin.info = "cavein: bond the touching disks of a group for pair linear/contactbond";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &bond_contacts_creator;
+  (*register_style)(&plugin, lmp);
+
+  plugin.name = "evaporate/gate";
+  plugin.info = "cavein: let fix evaporate run (and rebuild lists) only when its region holds atoms";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &evaporate_gate_creator;
   (*register_style)(&plugin, lmp);
 
   plugin.name = FixContactHistory::STYLE;
