@@ -9,10 +9,10 @@ case without it, per atom-step (ns). The cases without a fix are not runs one wo
 (without the walls disks leave the box): blocks are short, and each case restarts from the
 same state only once, so what a fix costs is read before the state drifts far.
 
-One more case keeps every fix but runs ``fix evaporate`` (the inrush removal) every tenth of
-an interval instead of every hundredth: each of its calls forces a neighbour-list rebuild,
-so it sets how often the lists are rebuilt. Its speed over the full case is reported, with
-the neighbour-list builds of one interval of each case.
+One more case keeps every fix but drops the gate (``fix evaporate/gate``) of the inrush
+removal: ``fix evaporate`` then runs every hundredth of an interval whether or not a disk
+is in the tunnel, and each of its calls forces a neighbour-list rebuild. Its speed against
+the full (gated) case is reported, with the neighbour-list builds of one interval of each.
 
     python bench/bench_fixes.py [--config examples/quick.toml] [--cache DIR] [--steps 300] [--repeats 5]
 """
@@ -31,6 +31,7 @@ sys.path.insert(0, str(HERE))
 
 QUICK = HERE.parent / "examples" / "quick.toml"
 # The fixes of strata_leak.in (and the files it includes) that act every step.
+# "inrush" is the removal: fix evaporate and its gate, left out together.
 FIXES = ("water", "local_damping", "tunnel_wall", "box_sides", "box_floor", "weight", "flat", "inrush")
 
 
@@ -57,17 +58,22 @@ def main() -> None:
     bed = build_bed(config.strata, args.cache.resolve())
     setup = flow_setup(config, bed.porosity)
     scratch = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-fixes-"))
-    cases = ("all",) + FIXES + ("inrush_every_tenth",)
+    cases = ("all",) + FIXES + ("inrush_ungated",)
     steps_per_interval = config.steps_per_interval
     instances = {}
     for case in cases:
         lmp, _ = start(config, bed, setup, None, scratch / f"{case}.log", scratch)
         # The deck's thermo line names fixes; thermo is off inside the blocks anyway.
         lmp.command("thermo_style custom step")
-        if case == "inrush_every_tenth":
+        if case == "inrush_ungated":
+            lmp.command("unfix inrush_gate")
             lmp.command("unfix inrush")
-            lmp.command(f"fix inrush all evaporate {max(1, steps_per_interval // 10)} 1000000000 "
+            lmp.command(f"fix inrush all evaporate {max(1, steps_per_interval // 100)} 1000000000 "
                         "tunnel_inside 4927")
+            lmp.command("run 0 post no")
+        elif case == "inrush":
+            lmp.command("unfix inrush_gate")
+            lmp.command("unfix inrush")
             lmp.command("run 0 post no")
         elif case != "all":
             lmp.command(f"unfix {case}")
@@ -96,9 +102,9 @@ def main() -> None:
                                        "min": min(cpu["all"]) * per_atom_step,
                                        "max": max(cpu["all"]) * per_atom_step},
         "fix_cost_ns_per_atom_step": {case: cost(case) for case in FIXES},
-        "speed_inrush_every_tenth_over_all": spread([a / b for a, b in zip(cpu["all"], cpu["inrush_every_tenth"])]),
+        "speed_all_over_inrush_ungated": spread([b / a for a, b in zip(cpu["all"], cpu["inrush_ungated"])]),
         "neighbour_builds_per_interval": {case: neighbour_stats(scratch / f"{case}.log")["neighbour_builds_last_block"]
-                                          for case in ("all", "inrush", "inrush_every_tenth")},
+                                          for case in ("all", "inrush", "inrush_ungated")},
         "steps_per_interval": steps_per_interval,
     }
     emit(report, args.out)

@@ -53,9 +53,10 @@ def ranks_run(args) -> dict:
     lmp, _ = start(config, bed, setup, comm, log, scratch)
     steps = config.steps_per_interval
     if args.inrush_every:
-        # Each fix evaporate call forces a neighbour rebuild (and an atom exchange between ranks).
-        lmp.command("unfix inrush")
-        lmp.command(f"fix inrush all evaporate {args.inrush_every} 1000000000 tunnel_inside 4927")
+        # The gate looks for disks in the tunnel every this many steps; a deletion forces a
+        # neighbour rebuild (and an atom exchange between ranks).
+        lmp.command("unfix inrush_gate")
+        lmp.command(f"fix inrush_gate all evaporate/gate {args.inrush_every} inrush tunnel_inside")
         lmp.command("run 0 post no")
     wall, cpu = [], []
     for _ in range(args.blocks):
@@ -85,7 +86,7 @@ def main() -> None:
     parser.add_argument("--ranks-run", action="store_true", help="measure on this process's ranks")
     parser.add_argument("--tag", default="0", help="names the launch's log")
     parser.add_argument("--inrush-every", type=int, default=None,
-                        help="steps between inrush removals (default: the deck's, a hundredth of an interval)")
+                        help="steps between looks for inrush (default: the deck's, a hundredth of an interval)")
     parser.add_argument("--out", type=pathlib.Path, default=None)
     args = parser.parse_args()
     if args.pairs < 1 or args.blocks < 1:

@@ -109,10 +109,11 @@ def results_table(results: dict) -> str:
     if "fixes" in s and "error" not in s["fixes"]:
         f = s["fixes"]
         builds = f["neighbour_builds_per_interval"]
-        lines.append(_row(["profile: quick leakage step with `fix evaporate` every tenth of an interval / as now",
-                           spread(f["speed_inrush_every_tenth_over_all"]), "-", "",
-                           f"neighbour builds per interval {builds['inrush_every_tenth']} vs {builds['all']} "
-                           f"(each evaporate call forces one); {_load(f)}"]))
+        if "speed_all_over_inrush_ungated" in f:
+            lines.append(_row(["profile: quick leakage step, inrush removal gated (as now) / ungated",
+                               spread(f["speed_all_over_inrush_ungated"]), "-", "",
+                               f"neighbour builds per interval {builds['all']} vs {builds['inrush_ungated']} "
+                               f"(each ungated evaporate call forces one); {_load(f)}"]))
     lines += throughput_rows(s)
     failed = [name for name, r in s.items() if "error" in r]
     if failed:

@@ -130,14 +130,16 @@ def test_two_ranks_give_the_same_inrush_and_loads(tiny, bed_cache, tmp_path):
         results[ranks] = read_time_series(out / "series.h5")
     one, two = results[1], results[2]
     # Parallel sums round differently, and a granular flow through an opening amplifies
-    # that within a few intervals: single contacts come and go. So the comparison is on
-    # what does not hinge on one contact: the flow into the opening over the first two
-    # intervals (1 %), the ring's total load in the first interval and averaged over the
-    # run (10 %), and the inrush count (within 5 disks).
+    # that within a few intervals: single contacts come and go, and a load taken at an
+    # interval's end may catch an impact on the ring (a 2-rank run here had 86 N on one
+    # disk of the ring at t = 0.03 s, 9.9 kPa on its sector). Two 1-rank runs that differ
+    # only in the steps of their neighbour-list rebuilds already differ by 38 % in the
+    # total load at t = 0.03 s. So the comparison is on what does not hinge on one contact:
+    # the flow into the opening over the first two intervals (1 %), the ring's total load
+    # at t = 0, 0.01 and 0.02 s (10 %), and the inrush count (within 5 disks).
     np.testing.assert_allclose(two["flow_rate_m3_s_per_m"][:2], one["flow_rate_m3_s_per_m"][:2], rtol=0.01)
     load1, load2 = one["sector_pressure_kpa"].sum(axis=1), two["sector_pressure_kpa"].sum(axis=1)
-    assert load2[0] == pytest.approx(load1[0], rel=0.1)
-    assert load2.mean() == pytest.approx(load1.mean(), rel=0.1)
+    np.testing.assert_allclose(load2[:3], load1[:3], rtol=0.1)
     assert abs(int(two["inrush_count"][-1]) - int(one["inrush_count"][-1])) <= 5
     assert one["inrush_count"][-1] > 0
 
