@@ -77,6 +77,21 @@ def ranks_run(args) -> dict:
             "lammps_timing_percent": timing_breakdown(log), "log": str(log)}
 
 
+def cpu_jiffies() -> tuple[int, int] | None:
+    """(stolen, total) CPU jiffies of the machine so far, from /proc/stat; None off Linux.
+
+    On a virtual machine the hypervisor may run other guests on our cores ("steal"). Two
+    ranks that synchronise every step both wait when either core is taken away, so the
+    stolen share of each launch is reported next to its timing.
+    """
+    try:
+        fields = pathlib.Path("/proc/stat").read_text().splitlines()[0].split()
+    except OSError:
+        return None
+    values = [int(v) for v in fields[1:9]]     # user nice system idle iowait irq softirq steal
+    return values[7], sum(values)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--config", type=pathlib.Path, default=QUICK)
@@ -117,17 +132,29 @@ def main() -> None:
                        "--cache", str(args.cache), "--blocks", str(args.blocks), "--tag", str(pair)]
             if args.inrush_every:
                 command += ["--inrush-every", str(args.inrush_every)]
+            before = cpu_jiffies()
             runs[ranks] = run_json(command, ranks)
+            after = cpu_jiffies()
+            if before and after and after[1] > before[1]:
+                runs[ranks]["host_steal_fraction"] = (after[0] - before[0]) / (after[1] - before[1])
             launches.append(runs[ranks])
         ratios.append(statistics.median(runs[1]["block_wall_seconds"])
                       / statistics.median(runs[2]["block_wall_seconds"]))
     one = [r for r in launches if r["ranks"] == 1]
     two = [r for r in launches if r["ranks"] == 2]
+    # The first block of a launch against the same block of its 1-rank neighbour: what two
+    # ranks give before a sustained two-core load has run for long.
+    first = [o["block_wall_seconds"][0] / t["block_wall_seconds"][0]
+             for o, t in zip(one, two)]
+    steal = {n: [r["host_steal_fraction"] for r in group if "host_steal_fraction" in r]
+             for n, group in (("1", one), ("2", two))}
     report = {
         "benchmark": f"DEM stage of {args.config.name}, 2 MPI ranks vs 1 (alternating launches)",
         "target_speedup_min": 1.6,
         "speedup_2_over_1_ranks_wall": {"median": statistics.median(ratios), "min": min(ratios),
                                         "max": max(ratios), "pairs": ratios},
+        "speedup_first_block": {"median": statistics.median(first), "min": min(first), "max": max(first)},
+        "host_steal_fraction_median": {n: statistics.median(v) if v else None for n, v in steal.items()},
         "atoms": one[0]["atoms"], "steps_per_block": one[0]["steps_per_block"],
         "inrush_every_steps": args.inrush_every or "deck default",
         "procgrid_2_ranks": two[0]["procgrid"],

@@ -32,6 +32,17 @@ def _load(section: dict) -> str:
     return f"load {section['section']['loadavg_before'][0]:g}" + (f", {when}" if when else "")
 
 
+def _parallel_notes(p: dict) -> str:
+    notes = ""
+    if "speedup_first_block" in p:
+        notes += f"first interval of each launch {spread(p['speedup_first_block'])}; "
+    steal = p.get("host_steal_fraction_median") or {}
+    if steal.get("1") is not None and steal.get("2") is not None:
+        notes += (f"CPU time taken by the host (steal) {100 * steal['1']:.1f} % in 1-rank, "
+                  f"{100 * steal['2']:.1f} % in 2-rank launches; ")
+    return notes
+
+
 def results_table(results: dict) -> str:
     s = results["sections"]
     env = results["environment"]
@@ -73,7 +84,8 @@ def results_table(results: dict) -> str:
         lines.append(_row([f"3. 2 ranks / 1 rank, quick preset DEM stage ({p['atoms']} disks, wall)",
                            spread(p["speedup_2_over_1_ranks_wall"]), ">= 1.6",
                            met(p["speedup_2_over_1_ranks_wall"]["median"] >= 1.6),
-                           f"procgrid {p['procgrid_2_ranks'][0]}x{p['procgrid_2_ranks'][1]}; {_load(p)}"]))
+                           f"procgrid {p['procgrid_2_ranks'][0]}x{p['procgrid_2_ranks'][1]}; "
+                           + _parallel_notes(p) + _load(p)]))
     if "growth" in s and "error" not in s["growth"]:
         g = s["growth"]
         costs = ", ".join(f"{int(n) // 1000}k: {v['median']:.3g}" for n, v in g["cpu_seconds_per_simulated_second"].items())
