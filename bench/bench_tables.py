@@ -43,6 +43,14 @@ def _parallel_notes(p: dict) -> str:
     return notes
 
 
+def _sections_by_run(results: dict) -> str:
+    runs: dict[str, list[str]] = {}
+    for name, r in results["sections"].items():
+        started = r.get("section", {}).get("run_started_utc") or results["environment"]["started_utc"]
+        runs.setdefault(started, []).append(name)
+    return "; ".join(f"{when}: {', '.join(names)}" for when, names in sorted(runs.items()))
+
+
 def results_table(results: dict) -> str:
     s = results["sections"]
     env = results["environment"]
@@ -50,9 +58,8 @@ def results_table(results: dict) -> str:
              f"{env['loadavg_1_5_15'][0]:g} at the start (other jobs share the machine). "
              "Ratios are per-repeat ratios inside one process (1 vs 2 ranks: neighbouring launches), "
              "as median (min-max); CPU time of the process unless marked wall."
-             + (f" Only the sections dated in their notes were measured then (`--merge`); the others come "
-                f"from the run started {(results['merged_into'].get('environment') or {}).get('started_utc', '?')}."
-                if "merged_into" in results else ""), "",
+             + (" Sections were re-measured with `--merge`; by the start of the run that measured them: "
+                + _sections_by_run(results) + "." if "merged_into" in results else ""), "",
              _row(["comparison", "measured", "target", "met", "notes"]), _row(["---"] * 5)]
     if "coupled" in s and "error" not in s["coupled"]:
         c = s["coupled"]
