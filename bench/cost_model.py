@@ -67,8 +67,12 @@ def cost_model_markdown(results: dict) -> tuple[dict, str]:
     model.update(leakage_core_hours=leak_hours, bed_build_core_hours_max=build_hours,
                  memory_bytes=per_atom * paper["disks"] if per_atom else None)
     env = results["environment"]
+    # The throughput's own run, which after `--merge` may be older than the file's last run.
+    measured = results["sections"]["polydisperse"].get("section", {})
+    started = measured.get("run_started_utc") or env["started_utc"]
+    load = (measured.get("loadavg_before") or env["loadavg_1_5_15"])[0]
     lines += [
-        f"From `bench/run` of {env['started_utc']} ({env['cpus']} cores, load {env['loadavg_1_5_15'][0]:g}; "
+        f"From `bench/run` of {started} ({env['cpus']} cores, load {load:g}; "
         "see `bench/results.json`):", "",
         "| quantity | value | from |", "| --- | --- | --- |",
         f"| disks | {paper['disks']:,} | the preset's packing (0.25-2.5 mm, 800 x 660 mm, porosity 0.2) |",
