@@ -18,9 +18,10 @@
 using namespace LAMMPS_NS;
 
 namespace {
-// The per-atom records are touched only at list builds, migration and restarts, but they
-// are still stored slot-major, in 2 MB-aligned blocks marked for transparent huge pages
-// (Linux: enabled "always" or "madvise"): a build reads them in atom order, slot by slot.
+// The per-atom records are touched only at list builds, flushes, migration and restarts.
+// Stored slot-major, slot k of all atoms in one block, the slots no atom uses are never
+// touched and stay out of resident memory; the blocks are 2 MB-aligned and marked for
+// transparent huge pages (Linux: enabled "always" or "madvise") for the builds' sweeps.
 constexpr std::size_t kHugePage = std::size_t(2) << 20;
 
 // Slot-major storage: slot k of every atom is contiguous (atom i at slots[k] + i * width),
@@ -111,19 +112,17 @@ void FixContactHistory::append(int i, tagint partner, const double *rec)
   npartner_[i] = k + 1;
 }
 
-// A new list: flush what the old one held (no index has changed if no callback did it),
-// and let the next pair computation rebuild the store on the new list.
+// A new list: no index has changed since the old one's build unless a callback already
+// released the store.
 void FixContactHistory::post_neighbor()
 {
-  flush();
-  built_ = false;
+  release();
 }
 
 // Between runs the per-atom records are the truth: commands may add, delete or move atoms.
 void FixContactHistory::post_run()
 {
-  flush();
-  built_ = false;
+  release();
 }
 
 void FixContactHistory::build(NeighList *list)
@@ -175,7 +174,7 @@ void FixContactHistory::build(NeighList *list)
   stale_ = true;
 }
 
-int FixContactHistory::create(int &slot, int i, int j)
+void FixContactHistory::create(int &slot, int i, int j)
 {
   const int nlocal = nlocal_built_;
   if (++live_[i] > maxpartners_) too_many(atom->tag[i]);
@@ -184,7 +183,6 @@ int FixContactHistory::create(int &slot, int i, int j)
   pool_.resize(pool_.size() + NFIELD, 0.0);
   pool_[(std::size_t) slot * NFIELD + TOUCHED] = 1.0;
   ends_.push_back({i, j, atom->tag[i], atom->tag[j]});
-  return slot;
 }
 
 void FixContactHistory::drop(int &slot)
@@ -279,7 +277,7 @@ void FixContactHistory::grow_arrays(int nmax)
 
 void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
 {
-  before_index_change();
+  release();
   npartner_[j] = npartner_[i];
   for (int k = 0; k < npartner_[i]; ++k) {
     partner_[k][j] = partner_[k][i];
@@ -289,13 +287,13 @@ void FixContactHistory::copy_arrays(int i, int j, int /*delflag*/)
 
 void FixContactHistory::set_arrays(int i)
 {
-  before_index_change();
+  release();
   npartner_[i] = 0;
 }
 
 int FixContactHistory::pack_exchange(int i, double *buf)
 {
-  before_index_change();
+  release();
   int m = 0;
   buf[m++] = ubuf(npartner_[i]).d;
   for (int k = 0; k < npartner_[i]; ++k) {
@@ -307,7 +305,7 @@ int FixContactHistory::pack_exchange(int i, double *buf)
 
 int FixContactHistory::unpack_exchange(int i, double *buf)
 {
-  before_index_change();
+  release();
   int m = 0;
   npartner_[i] = (int) ubuf(buf[m++]).i;
   for (int k = 0; k < npartner_[i]; ++k) {

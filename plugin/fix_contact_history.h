@@ -63,19 +63,21 @@ class FixContactHistory : public Fix {
   // moment of a step at which no atom has changed its index since the last list build.
   void flush();
 
-  // The pair store. slots(ii) is the row of the ii-th atom of `list`: one entry per
-  // neighbor, the index of the pair's record or -1. build() must run after each list build.
-  bool needs_build() const { return !built_; }
-  void build(class NeighList *list);
+  // The pair store. Every user of `list` that reads or writes records calls open() first:
+  // it builds the store after a list build and marks it changed. slots(ii) is the row of
+  // the ii-th atom of `list`: one entry per neighbor, the index of the pair's record or -1.
+  void open(class NeighList *list)
+  {
+    if (!built_) build(list);
+    dirty_ = stale_ = true;
+  }
   int *slots(int ii) { return slot_.data() + first_[ii]; }
   double *pair_record(int s) { return pool_.data() + (std::size_t) s * NFIELD; }
   // A zeroed record for owned atom i and neighbor j; the slot entry is set to it.
-  int create(int &slot, int i, int j);
+  void create(int &slot, int i, int j);
   void drop(int &slot);
-  void touch() { dirty_ = true; stale_ = true; }
 
   int max_partners() const { return maxpartners_; }
-  void mark_stale() { stale_ = true; }
   void add_created(double n) { created_ += n; }
   // Per-rank counts, each pair counted on the rank owning its lower-ID atom.
   double broken_tension = 0.0, broken_shear = 0.0, lost = 0.0;
@@ -89,11 +91,13 @@ class FixContactHistory : public Fix {
       if (partner_[k][i] == partner) return k;
     return -1;
   }
+  void build(class NeighList *list);
   void append(int i, tagint partner, const double *rec);
   void too_many(tagint atom_id) const;
-  // Atom index changes (migration, deletion, creation, sorting) go through these callbacks:
-  // the first one of a step writes the pair store back while its indices still hold.
-  void before_index_change()
+  // Writes the pair store back while its indices still hold, and lets the next open()
+  // rebuild it: at a new list, at the end of a run, and at the first callback of a step
+  // that changes atom indices (migration, deletion, creation, sorting).
+  void release()
   {
     flush();
     built_ = false;

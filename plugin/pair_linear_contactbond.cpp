@@ -226,8 +226,7 @@ void PairLinearContactBond::compute(int eflag, int vflag)
   const int *ilist = list->ilist, *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   // Records are read in list order from the pair store, rebuilt after each list build.
-  if (hist.needs_build()) hist.build(list);
-  hist.touch();
+  hist.open(list);
 
   for (int ii = 0; ii < inum; ++ii) {
     const int i = ilist[ii];
@@ -354,8 +353,7 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
   double created = 0.0;
 
   FixContactHistory &hist = *history_;
-  if (hist.needs_build()) hist.build(list);
-  hist.touch();
+  hist.open(list);
   for (int ii = 0; ii < list->inum; ++ii) {
     const int i = list->ilist[ii];
     if (!(mask[i] & groupbit)) continue;
@@ -388,7 +386,6 @@ double PairLinearContactBond::bond_contacts(int groupbit, double tolerance, doub
   double total = 0.0;
   MPI_Allreduce(&created, &total, 1, MPI_DOUBLE, MPI_SUM, world);
   history_->add_created(total);
-  history_->mark_stale();
   return total;
 }
 
