@@ -135,6 +135,21 @@ CAVEIN_EXPORT int cavein_darcy_set_pressure(void *lmp, const char *fix_id, const
   return OK;
 }
 
+// Seepage factor of every cell (ny rows of nx values, each finite and > 0) and the unit
+// weight of water that separates the buoyancy from the seepage force. Every rank calls it.
+CAVEIN_EXPORT int cavein_darcy_set_seepage_factor(void *lmp, const char *fix_id, const double *factor,
+                                                  int nx, int ny, double gamma_w)
+{
+  FixDarcyDrag *fix = nullptr;
+  if (int status = find_darcy_fix(lmp, fix_id, &fix)) return status;
+  if (nx != fix->nx() || ny != fix->ny()) return SIZE_MISMATCH;
+  if (!(std::isfinite(gamma_w) && gamma_w >= 0.0)) return NOT_FINITE;
+  for (long k = 0; k < (long) nx * ny; ++k)
+    if (!(std::isfinite(factor[k]) && factor[k] > 0.0)) return NOT_FINITE;
+  fix->set_seepage_factor(factor, gamma_w);
+  return OK;
+}
+
 // Solid (disk) area fraction of every cell, summed over all ranks: a collective call.
 CAVEIN_EXPORT int cavein_darcy_solid_fraction(void *lmp, const char *fix_id, double *out, int nx,
                                               int ny)

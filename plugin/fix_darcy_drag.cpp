@@ -47,6 +47,8 @@ FixDarcyDrag::FixDarcyDrag(LAMMPS *lmp, int narg, char **arg) :
     error->all(FLERR, "Fix darcy/drag grid nx*ny = {} exceeds 1e9 cells", (double) nx_ * ny_);
 
   pressure_.assign((size_t) nx_ * ny_, 0.0);
+  factor_.assign((size_t) nx_ * ny_, 1.0);
+  gamma_w_ = 0.0;
 
   int iarg = 9;
   while (iarg < narg) {
@@ -141,20 +143,27 @@ void FixDarcyDrag::post_force(int /*vflag*/)
 //   dp/dx = A + B ty,  dp/dy = C + D tx   (tx, ty in [0, 1] across the square),
 // so set_pressure() stores A, B, C, D per square and the step loop, which runs every
 // timestep over every atom, does four loads and two multiply-adds.
+//
+// A seepage factor f scales the seepage part of the force and leaves the buoyancy:
+//   F = V [f (-grad p - gamma_w y^) + gamma_w y^] = -V [f grad p + (f - 1) gamma_w y^],
+// so it folds into the table (A, B, D times f; C times f plus (f - 1) gamma_w) and costs
+// the step loop nothing. A square takes the mean factor of its four cells.
 void FixDarcyDrag::update_gradient_table()
 {
   const int sx = nx_ - 1, sy = ny_ - 1;
   gradient_.resize((size_t) 4 * sx * sy);
   const double *p = pressure_.data();
+  const double *fc = factor_.data();
   for (int j = 0; j < sy; ++j)
     for (int i = 0; i < sx; ++i) {
       const size_t k = (size_t) j * nx_ + i;
       const double p00 = p[k], p10 = p[k + 1], p01 = p[k + nx_], p11 = p[k + nx_ + 1];
+      const double f = 0.25 * (fc[k] + fc[k + 1] + fc[k + nx_] + fc[k + nx_ + 1]);
       double *g = &gradient_[4 * ((size_t) j * sx + i)];
-      g[0] = (p10 - p00) / dx_;
-      g[1] = ((p11 - p01) - (p10 - p00)) / dx_;
-      g[2] = (p01 - p00) / dy_;
-      g[3] = ((p11 - p10) - (p01 - p00)) / dy_;
+      g[0] = f * (p10 - p00) / dx_;
+      g[1] = f * ((p11 - p01) - (p10 - p00)) / dx_;
+      g[2] = f * (p01 - p00) / dy_ + (f - 1.0) * gamma_w_;
+      g[3] = f * ((p11 - p10) - (p01 - p00)) / dy_;
     }
 }
 
@@ -243,6 +252,14 @@ void FixDarcyDrag::geometry(double *out) const
 void FixDarcyDrag::set_pressure(const double *p)
 {
   std::copy(p, p + pressure_.size(), pressure_.begin());
+  update_gradient_table();
+  totals_current_ = false;
+}
+
+void FixDarcyDrag::set_seepage_factor(const double *factor, double gamma_w)
+{
+  std::copy(factor, factor + factor_.size(), factor_.begin());
+  gamma_w_ = gamma_w;
   update_gradient_table();
   totals_current_ = false;
 }

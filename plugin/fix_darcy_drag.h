@@ -25,6 +25,7 @@ class FixDarcyDrag : public Fix {
   int ny() const { return ny_; }
   void geometry(double *out) const;
   void set_pressure(const double *p);
+  void set_seepage_factor(const double *factor, double gamma_w);
   void solid_fraction(double *out) const;
 
  private:
@@ -32,6 +33,8 @@ class FixDarcyDrag : public Fix {
   int nx_, ny_;
   double thickness_;
   std::vector<double> pressure_;    // cell-centred, index j * nx + i
+  std::vector<double> factor_;      // seepage factor per cell (1: the force is -V grad p)
+  double gamma_w_;                  // unit weight of water that splits buoyancy off
   std::vector<double> gradient_;    // A, B, C, D per square between four cell centres
 
   double totals_[3];    // fx, fy, atoms outside: over all ranks, at the last step

@@ -44,6 +44,35 @@ def test_uniform_gradient_gives_seepage_drag_v_gamma_i(lmp_with_plugin):
     assert force[0] == pytest.approx(fx, rel=1e-12)
 
 
+def test_seepage_factor_scales_the_seepage_and_keeps_the_buoyancy(lmp_with_plugin):
+    """F = V [f gamma_w i + gamma_w y^]: with the total drag law (f = 1/(1-n)) the disks of a
+    cell carry the whole seepage force of its soil; the buoyancy stays V gamma_w. A square
+    between four cell centres takes their mean factor, as the numpy engine does."""
+    from coupling.engines.darcy_numpy import seepage_force
+    lmp, library = lmp_with_plugin
+    diameter, ix, iy = 0.004, 0.37, -0.21
+    single_disk(lmp, 0.4321, 0.5678, diameter)
+    fix = DarcyDragFix.attach(lmp, library, "water")
+    x, y = fix.grid.centres()
+    pressure = GAMMA_W * (2.0 - ix * x - iy * y - y)
+    fix.set_pressure(pressure)
+    factor = np.full(fix.grid.shape, 1.25)
+    fix.set_seepage_factor(factor, GAMMA_W)
+    lmp.command("run 0")
+    volume = np.pi * (diameter / 2) ** 2
+    fx, fy = fix.total_drag()
+    assert fx == pytest.approx(1.25 * volume * GAMMA_W * ix, rel=1e-12)
+    assert fy == pytest.approx(volume * GAMMA_W * (1.25 * iy + 1.0), rel=1e-12)
+    # A factor that varies cell to cell: the plugin and the numpy engine agree.
+    factor = 1.0 + np.random.default_rng(5).random(fix.grid.shape)
+    fix.set_seepage_factor(factor, GAMMA_W)
+    lmp.command("run 0")
+    expected = seepage_force(fix.grid, pressure, [0.4321], [0.5678], [diameter / 2], factor=factor, gamma_w=GAMMA_W)
+    np.testing.assert_allclose(fix.total_drag(), np.ravel(expected), rtol=1e-12)
+    with pytest.raises(ValueError, match="seepage factor"):
+        fix.set_seepage_factor(np.zeros(fix.grid.shape), GAMMA_W)
+
+
 def test_gradient_exact_in_outer_half_cells_and_with_thickness(lmp_with_plugin):
     lmp, library = lmp_with_plugin
     # Inside the first half cell the interpolation extrapolates: still exact for linear p.

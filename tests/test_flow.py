@@ -87,16 +87,18 @@ def test_mass_balance_on_lognormal_field():
     model = build_tunnel_flow(grid, tunnel, (200.0, 340.0), water_table=grid.height)
     boundary = BoundaryHeads(left=1.0 + rng.random(grid.ny), right=None,
                              bottom=rng.random(grid.nx), top=2.0)
-    _, y = grid.centres()
-    field = solve_darcy(grid, k, boundary, active=model.active, fixed=model.opening, fixed_head=y,
+    field = solve_darcy(grid, k, boundary, active=model.active, drain=model.drain,
                         open_x=model.open_x, open_y=model.open_y)
     through = sum(s.inflow + s.outflow for s in field.boundary.values())
     assert field.boundary["left"].inflow > 0 and field.boundary["bottom"].outflow > 0
     assert field.boundary["right"].inflow == field.boundary["right"].outflow == 0.0
     assert abs(field.mass_balance_residual) < 1e-10 * through
     net = field.flux_x[:, :-1] - field.flux_x[:, 1:] + field.flux_y[:-1, :] - field.flux_y[1:, :]
-    free = model.active & ~model.opening
-    assert np.max(np.abs(net[free])) < 1e-10 * through
+    drained = np.zeros(grid.shape, bool)
+    drained.flat[model.drain.cell] = True
+    assert np.max(np.abs(net[model.active & ~drained])) < 1e-10 * through
+    # What the cells next to the drained wall take in from their neighbours, they discharge.
+    assert abs(net[drained].sum() - field.drain_inflow) < 1e-10 * through
     assert np.all(net[~model.active] == 0.0)
 
 
@@ -127,12 +129,12 @@ def test_goodman_inflow_converges():
     errors = [goodman_error(n) for n in (2, 4, 8)]
     print("Goodman relative errors at r/dx = 2, 4, 8:", errors)
     assert all(abs(fine) < abs(coarse) for coarse, fine in zip(errors, errors[1:]))
-    assert abs(errors[-1]) < 0.05
+    assert abs(errors[-1]) < 0.01   # the rest is the finite domain (8 H): -0.59 % at r/dx = 16
 
 
 @pytest.mark.long
 def test_goodman_inflow_fine():
-    assert abs(goodman_error(16)) < 0.025
+    assert abs(goodman_error(16)) < 0.0065
 
 
 def test_paper_model_builds_and_drains():
@@ -141,19 +143,31 @@ def test_paper_model_builds_and_drains():
     X, Y = PAPER_GRID.centres()
     inside = (X - 0.4) ** 2 + (Y - PAPER_TUNNEL.cy) ** 2 < 0.062 ** 2
     assert np.array_equal(~model.active, inside)
-    angles = PAPER_TUNNEL.angle_of(X[model.opening], Y[model.opening])
-    assert model.opening.sum() >= 2 and np.all((angles > 255) & (angles < 315))
-    assert np.all(X[model.opening] < 0.4 - 0.04)                  # left waist
+    drain = model.drain
+    wall_x = PAPER_TUNNEL.cx + (X.flat[drain.across] - X.flat[drain.cell]) * drain.fraction + \
+        (X.flat[drain.cell] - PAPER_TUNNEL.cx)
+    wall_y = drain.head
+    angles = PAPER_TUNNEL.angle_of(wall_x, wall_y)
+    assert drain.cell.size >= 2 and np.all((angles > 255) & (angles < 315))
+    assert np.allclose(np.hypot(wall_x - PAPER_TUNNEL.cx, wall_y - PAPER_TUNNEL.cy), 0.062)
+    assert np.all(X.flat[drain.cell] < 0.4 - 0.04)                  # left waist
     field = model.solve(np.full(PAPER_GRID.shape, SOIL_B))
-    assert field.opening_flow_rate > 0
-    assert np.all(field.pressure[model.opening] == 0.0)
+    assert field.opening_flow_rate > 0 and field.drain_inflow == field.opening_flow_rate
+    # p = 0 on the wall: along each link, the line from the soil cell's pressure to the
+    # tunnel cell's ghost pressure crosses zero at the wall point (exact for a tunnel cell
+    # behind one link; the mean of its links' ghosts otherwise).
+    drag = field.drag_pressure()
+    single = np.bincount(drain.across, minlength=drag.size)[drain.across] == 1
+    p_cell, p_ghost = field.pressure.flat[drain.cell], drag.flat[drain.across]
+    on_wall = p_cell + (p_ghost - p_cell) * drain.fraction
+    assert single.any() and np.max(np.abs(on_wall[single])) < 1e-9 * np.nanmax(field.pressure)
     assert abs(field.mass_balance_residual) < 1e-12 * field.opening_flow_rate
     assert all(s.inflow > 0 and s.outflow == 0 for s in field.boundary.values())
     drawdown = 0.66 - np.nanmin(field.head)
     for corner in ((0, 0), (0, -1), (-1, -1), (-1, 0)):
         assert abs(field.head[corner] - 0.66) < 2e-3 * drawdown
     # Water near the opening moves towards it (+x on the left of it).
-    j, i = np.argwhere(model.opening)[1]
+    j, i = np.unravel_index(drain.cell[drain.axis == 0][0], PAPER_GRID.shape)
     assert field.velocity_x[j, i - 3] > 0
 
 
@@ -163,9 +177,15 @@ def test_pressure_for_drag_fills_only_inactive_cells():
     fill = field.pressure_for_drag
     assert np.all(np.isfinite(fill))
     assert np.array_equal(fill[model.active], field.pressure[model.active])
-    ring = model.wall
-    assert fill[~model.active].min() >= field.pressure[ring].min() - 1e-9
-    assert fill[~model.active].max() <= field.pressure[ring].max() + 1e-9
+    # The tunnel cells behind the drained wall hold ghost pressures (negative: p = 0 lies
+    # between them and the soil); every other tunnel cell is the harmonic fill, within the
+    # range of what it is filled from (the maximum principle).
+    ghost = np.zeros(PAPER_GRID.shape, bool)
+    ghost.flat[model.drain.across] = True
+    assert fill[ghost].max() < 0
+    filled = ~model.active & ~ghost
+    known = np.concatenate([field.pressure[model.wall], fill[ghost]])
+    assert fill[filled].min() >= known.min() - 1e-9 and fill[filled].max() <= known.max() + 1e-9
     # A linear field is discrete-harmonic, so it continues into the tunnel unchanged.
     X, Y = PAPER_GRID.centres()
     linear = 3.0 + 2.0 * X - 5.0 * Y
@@ -275,12 +295,31 @@ def test_opening_arc_helper():
             opening_arc(285.0, bad, 0.062)
 
 
-def test_wrapped_and_short_arcs_select_wall_cells():
-    crown = build_tunnel_flow(PAPER_GRID, PAPER_TUNNEL, opening_arc(0.0, 0.05, 0.062), water_table=0.66)
-    X, _ = PAPER_GRID.centres()
-    assert crown.opening.sum() >= 1 and np.all(np.abs(X[crown.opening] - 0.4) < 0.04)
+def _projections(arc):
+    """The arc's projected lengths on x and on y (m), each monotone piece counted."""
+    start, end = np.radians(arc[0]), np.radians(arc[1] if arc[1] > arc[0] else arc[1] + 360.0)
+    s = np.linspace(start, end, 20001)
+    x, y = 0.062 * np.sin(s), 0.062 * np.cos(s)
+    return np.abs(np.diff(x)).sum(), np.abs(np.diff(y)).sum()
+
+
+@pytest.mark.parametrize("arc", [opening_arc(0.0, 0.05, 0.062), opening_arc(150.0, 0.04, 0.062)])
+def test_drained_wall_projects_onto_the_link_faces(arc):
+    """The x-links' faces add up to the drained arc's projection on y, the y-links' to its
+    projection on x (what the normal flux through the wall needs), on 5 mm cells; the crown
+    arc wraps through 0 degrees."""
+    grid = CellGrid.covering(0.0, 0.8, 0.0, 0.66, 0.005)
+    drain = build_tunnel_flow(grid, PAPER_TUNNEL, arc, water_table=0.66).drain
+    on_x, on_y = _projections(arc)
+    assert abs(drain.face_length[drain.axis == 0].sum() / on_y - 1) < 0.02
+    assert abs(drain.face_length[drain.axis == 1].sum() / on_x - 1) < 0.02
+
+
+def test_short_arc_still_drains():
     tiny = build_tunnel_flow(PAPER_GRID, PAPER_TUNNEL, opening_arc(100.0, 0.001, 0.062), water_table=0.66)
-    assert tiny.opening.sum() == 1 and np.all(tiny.opening <= tiny.wall)
+    assert 1 <= tiny.drain.cell.size <= 2
+    assert np.all(tiny.wall.flat[tiny.drain.cell])
+    assert tiny.solve(np.full(PAPER_GRID.shape, SOIL_B)).opening_flow_rate > 0
 
 
 def test_rejects_water_table_below_top_or_nan():

@@ -66,7 +66,8 @@ def test_open_leak_flows_erodes_and_draws_soil_in(open_run, tiny):
     from coupling.leakage.flow import flow_setup
 
     model = flow_setup(tiny, 0.2).model
-    near = model.opening
+    near = np.zeros(model.grid.shape, bool)
+    near.flat[model.drain.cell] = True        # the soil cells in front of the drained wall
     assert np.nanmean(last.fields["porosity"][near]) > np.nanmean(first.fields["porosity"][near])
     assert np.nanmean(last.fields["conductivity_m_s"][near]) > np.nanmean(first.fields["conductivity_m_s"][near])
 

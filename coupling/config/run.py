@@ -27,17 +27,30 @@ from coupling.geometry.grid import CellGrid
 #: The DEM codes that can run the strata stage (:mod:`coupling.engines`).
 ENGINES = ("lammps", "liggghts")
 
+#: The seepage force laws (``[coupling] drag_law``).
+DRAG_LAWS = ("paper", "total")
+
 
 @dataclass(frozen=True)
 class CouplingSettings:
     """How the leakage stage is run (SI units).
 
     ``interval``: coupling interval (s), the fluid field is held fixed within it (paper:
-    0.01 s). ``cell``: flow cell size (m, paper: 20 mm). ``soil``: Table 1 soil whose
+    0.01 s). ``cell``: porosity cell size (m, paper: 20 mm): the cells whose porosity sets
+    the Kozeny-Carman conductivity. ``pressure_cell``: the cells of the pressure and the
+    drag (m; None: ``cell``, the paper's single grid); a whole fraction of ``cell`` (at least
+    ``d_max`` with the LIGGGHTS engine), so that the head held on the opening's wall reaches the disks of the face
+    (:mod:`coupling.leakage.flow`). ``soil``: Table 1 soil whose
     measured conductivity the bed's initial porosity maps to (Kozeny-Carman is calibrated on
     the consolidated bed's measured area porosity, converted to 3D). ``water_table``: elevation (m; None: the strata top). ``snapshot_every`` and
     ``checkpoint_every``: in intervals. ``timestep``: None picks a fifth of sqrt(m_min/k).
     ``max_speed``: a disk faster than this stops the run as unstable (m/s).
+    ``drag_law``: the seepage force on a disk: ``"paper"``, ``V gamma_w i`` (the paper's
+    equation 2, the pore-pressure gradient on the disk's own volume), or ``"total"``,
+    ``V gamma_w i / (1 - n)``: the whole seepage force of Darcy flow, ``gamma_w i`` per unit
+    volume of soil, shared by its disks (n: the porosity cell's area porosity), which adds
+    the fluid-grain drag ``n gamma_w i`` per unit volume that the paper's form leaves out.
+    The buoyancy ``V gamma_w`` is the same in both (:mod:`coupling.leakage.flow`).
     ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
     between disks, engine liggghts only (0: none). ``engine``: the
     DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
@@ -52,6 +65,7 @@ class CouplingSettings:
     interval: float = key("interval_s", default=0.01)
     duration: float = key("duration_s", default=1.0)
     cell: float = key("cell_mm", 1e-3, default=0.02)
+    pressure_cell: float | None = key("pressure_cell_mm", 1e-3, default=None)
     soil: str = key("soil", None, default="B")
     water_table: float | None = key("water_table_mm", 1e-3, default=None)
     snapshot_every: int = key("snapshot_every", None, default=10)
@@ -62,12 +76,19 @@ class CouplingSettings:
     engine: str = key("engine", None, default="lammps")
     liggghts_cohesion: float = key("liggghts_cohesion_J_m3", default=0.0)
     damping: float | None = key("damping", default=None)
+    drag_law: str = key("drag_law", None, default="paper")
 
     def __post_init__(self) -> None:
         checks = [
             ("interval", self.interval > 0, "> 0 s"),
             ("duration", self.duration > 0, "> 0 s"),
             ("cell", self.cell > 0, "> 0 mm"),
+            ("pressure_cell", self.pressure_cell is None or 0 < self.pressure_cell <= self.cell,
+             f"> 0 mm and at most {toml_name(CouplingSettings, 'cell')} = {self.cell * 1e3:g} mm"),
+            ("pressure_cell", self.pressure_cell is None or not self.pressure_cell > 0
+             or abs(self.cell / self.pressure_cell - round(self.cell / self.pressure_cell)) < 1e-6,
+             f"a whole fraction of {toml_name(CouplingSettings, 'cell')} = {self.cell * 1e3:g} mm "
+             f"(e.g. {self.cell * 1e3 / 2:g}, {self.cell * 1e3 / 4:g} mm)"),
             ("soil", self.soil in SOILS, f"one of {', '.join(sorted(SOILS))}"),
             ("snapshot_every", isinstance(self.snapshot_every, int) and self.snapshot_every >= 1,
              "a whole number >= 1"),
@@ -85,11 +106,17 @@ class CouplingSettings:
              self.damping is None or (isinstance(self.damping, (int, float)) and 0 <= self.damping < 1),
              f"in [0, 1) (PFC local damping; leave it out to keep {toml_name(Contacts, 'damping')})"),
             ("timestep", self.timestep is None or self.timestep > 0, "> 0 s"),
+            ("drag_law", self.drag_law in DRAG_LAWS, " or ".join(repr(law) for law in DRAG_LAWS)),
         ]
         for name, ok, allowed in checks:
             if not ok:
                 raise ValueError(f"{toml_name(CouplingSettings, name)} = {getattr(self, name)!r} is out of "
                                  f"range: must be {allowed}")
+
+    @property
+    def refine(self) -> int:
+        """Pressure cells per porosity cell along x and y."""
+        return 1 if self.pressure_cell is None else int(round(self.cell / self.pressure_cell))
 
 
 @dataclass(frozen=True)
@@ -110,6 +137,14 @@ class RunConfig:
         if self.timestep > self.coupling.interval:
             raise ValueError(f"{name('interval')} = {self.coupling.interval} s is shorter than one "
                              f"timestep ({self.timestep:.3g} s)")
+        d_max = self.strata.particles.d_max
+        pressure_cell = self.coupling.cell / self.coupling.refine
+        if self.engine == "liggghts" and pressure_cell < d_max * (1 - 1e-9):
+            # The LIGGGHTS engine splits a disk's area over at most 2 x 2 cells.
+            raise ValueError(
+                f"{name('pressure_cell')} = {pressure_cell * 1e3:g} mm is smaller than the largest disk "
+                f"(particles.d_max_mm = {d_max * 1e3:g}): with engine 'liggghts' a pressure cell must be "
+                "at least d_max")
         box = self.strata.domain
         top = CellGrid.covering(0.0, box.width, 0.0, box.height, self.coupling.cell)
         top = top.y0 + top.height

@@ -29,8 +29,9 @@ class Engine(Protocol):
     def solid_fraction(self) -> np.ndarray:
         """Disk area over cell area of every flow cell, shaped ``(ny, nx)``."""
 
-    def set_pressure(self, pressure: np.ndarray) -> None:
-        """The pore pressure (Pa, cell centres, ``(ny, nx)``) the disks feel from now on."""
+    def set_pressure(self, pressure: np.ndarray, factor: np.ndarray | None = None) -> None:
+        """The pore pressure (Pa, cell centres, ``(ny, nx)``) the disks feel from now on, and
+        the seepage factor of each cell (None: 1, the paper's ``V gamma_w i``)."""
 
     def advance(self, steps: int) -> None:
         """Run ``steps`` timesteps; disks that pass into the tunnel are removed on the way."""

@@ -90,10 +90,13 @@ def solid_fraction(grid: CellGrid, x, y, radius) -> np.ndarray:
     return area.reshape(grid.shape) / grid.cell_area
 
 
-def seepage_force(grid: CellGrid, pressure: np.ndarray, x, y, radius, thickness: float = 1.0):
+def seepage_force(grid: CellGrid, pressure: np.ndarray, x, y, radius, thickness: float = 1.0,
+                  factor: np.ndarray | None = None, gamma_w: float = 0.0):
     """Seepage force ``(fx, fy)`` (N) on every disk from the cell-centred ``pressure`` (Pa).
 
-    Disks whose centre lies outside the grid get no force (as in the plugin).
+    Disks whose centre lies outside the grid get no force (as in the plugin). ``factor``
+    (one per cell) scales the seepage part and keeps the buoyancy ``V gamma_w``, with the
+    mean of the four cells around the disk, as the plugin's ``set_seepage_factor``.
 
     Examples
     --------
@@ -116,5 +119,9 @@ def seepage_force(grid: CellGrid, pressure: np.ndarray, x, y, radius, thickness:
     p01, p11 = p[j + 1, i], p[j + 1, i + 1]
     dpdx = ((p10 - p00) + ty * ((p11 - p01) - (p10 - p00))) / grid.dx
     dpdy = ((p01 - p00) + tx * ((p11 - p10) - (p01 - p00))) / grid.dy
+    if factor is not None:
+        f = grid.require_shape("factor", factor)
+        f = 0.25 * (f[j, i] + f[j, i + 1] + f[j + 1, i] + f[j + 1, i + 1])
+        dpdx, dpdy = f * dpdx, f * dpdy + (f - 1.0) * gamma_w
     volume = np.pi * r * r * thickness
     return np.where(inside, -volume * dpdx, 0.0), np.where(inside, -volume * dpdy, 0.0)

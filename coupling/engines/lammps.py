@@ -14,6 +14,7 @@ import numpy as np
 from coupling.lammps.contacts import bond_counts, force_chains
 from coupling.lammps.decks import deck_folder, run_deck
 from coupling.lammps.plugin import DarcyDragFix
+from coupling.flow.water import GAMMA_W
 from coupling.lammps.wall import wall_contacts
 from coupling.strata.bed import model_variables, open_bed
 
@@ -100,8 +101,10 @@ class LammpsEngine:
     def solid_fraction(self) -> np.ndarray:
         return self.fix.solid_fraction()
 
-    def set_pressure(self, pressure: np.ndarray) -> None:
+    def set_pressure(self, pressure: np.ndarray, factor: np.ndarray | None = None) -> None:
         self.fix.set_pressure(pressure)
+        if factor is not None:
+            self.fix.set_seepage_factor(factor, GAMMA_W)
 
     def advance(self, steps: int) -> None:
         self.lmp.command(f"run {steps} {'pre yes' if self.first_run else 'pre no'} post no")

@@ -54,6 +54,7 @@ from coupling.engines.darcy_numpy import seepage_force, solid_fraction
 from coupling.engines.lammps import inrush_every, inrush_radius
 from coupling.engines.liggghts_process import LiggghtsProcess
 from coupling.engines.ring_mesh import write_ring_stl
+from coupling.flow.water import GAMMA_W
 from coupling.geometry.grid import CellGrid
 from coupling.lammps.contacts import COUNT_NAMES
 from coupling.lammps.decks import deck_folder
@@ -105,6 +106,7 @@ class LiggghtsEngine:
     drag_every: int
     atoms: dict = field(default_factory=dict)
     pressure: np.ndarray | None = None
+    factor: np.ndarray | None = None
     step: int = 0
     since_drag: int = 0
     removed: int = 0
@@ -178,8 +180,9 @@ class LiggghtsEngine:
         a = self.atoms
         return solid_fraction(self.grid, a["x"][:, 0], a["x"][:, 1], a["radius"])
 
-    def set_pressure(self, pressure: np.ndarray) -> None:
+    def set_pressure(self, pressure: np.ndarray, factor: np.ndarray | None = None) -> None:
         self.pressure = self.grid.require_shape("pressure", pressure).copy()
+        self.factor = None if factor is None else self.grid.require_shape("factor", factor).copy()
         self._push_drag()
 
     def advance(self, steps: int) -> None:
@@ -265,7 +268,8 @@ class LiggghtsEngine:
     def _push_drag(self) -> None:
         self.since_drag = 0
         a = self.atoms
-        fx, fy = seepage_force(self.grid, self.pressure, a["x"][:, 0], a["x"][:, 1], a["radius"])
+        fx, fy = seepage_force(self.grid, self.pressure, a["x"][:, 0], a["x"][:, 1], a["radius"],
+                               factor=self.factor, gamma_w=GAMMA_W)
         self.process.set_fix_vector_atom("drag_x", fx)
         self.process.set_fix_vector_atom("drag_y", fy)
         inside = (fx != 0) | (fy != 0)

@@ -29,6 +29,7 @@ Examples
 """
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 import numpy as np
@@ -36,6 +37,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu, spsolve
 
+from coupling.flow.wall_drain import WallDrain, wall_drain
 from coupling.flow.water import GAMMA_W
 from coupling.geometry.grid import CellGrid
 from coupling.geometry.tunnel import TunnelGeometry
@@ -99,7 +101,9 @@ class FlowField:
     velocity_x, velocity_y : Darcy (superficial) velocity ``k i`` (m/s).
     flux_x, flux_y : face fluxes (m^3/s/m), shaped ``(ny, nx+1)`` and ``(ny+1, nx)``.
     boundary : water through each side, see :class:`SideFlow`.
-    fixed_inflow : net flow (m^3/s/m) from the soil into the fixed cells (the opening).
+    fixed_inflow : net flow (m^3/s/m) from the soil into the fixed cells.
+    drain, drain_inflow : the drained wall (:class:`~coupling.flow.wall_drain.WallDrain`, or
+        None) and the flow (m^3/s/m) from the soil through it.
     pressure_for_drag : :meth:`drag_pressure` with nothing drained.
     """
 
@@ -117,6 +121,8 @@ class FlowField:
     active: np.ndarray
     fixed: np.ndarray
     gamma_w: float
+    drain: WallDrain | None = None
+    drain_inflow: float = 0.0
 
     def drag_pressure(self, drained: np.ndarray | None = None) -> np.ndarray:
         """The pore pressure (Pa) the drag fix gets, on every cell.
@@ -126,10 +132,17 @@ class FlowField:
         cell takes the discrete harmonic (Laplace) extension of those, so bilinear
         interpolation of cell values sees no artificial jump at a closed wall, and the
         wall's neighbours feel no gradient towards it. Next to drained cells the disks feel
-        the full gradient out of the soil instead.
+        the full gradient out of the soil instead. The tunnel cells behind a drained wall
+        take the ghost pressures that put p = 0 on the wall itself
+        (:meth:`WallDrain.ghost_pressure`).
         """
-        known = self.active if drained is None else self.active | drained
-        return harmonic_fill(np.where(self.active, self.pressure, 0.0), known)
+        known = self.active.copy() if drained is None else self.active | drained
+        values = np.where(self.active, self.pressure, 0.0)
+        if self.drain is not None:
+            cells, ghost = self.drain.ghost_pressure(values)
+            values.flat[cells] = ghost
+            known.flat[cells] = True
+        return harmonic_fill(values, known)
 
     @property
     def pressure_for_drag(self) -> np.ndarray:
@@ -137,13 +150,14 @@ class FlowField:
 
     @property
     def opening_flow_rate(self) -> float:
-        """Flow into the tunnel opening (the fixed cells), m^3/s per metre, positive inwards."""
-        return self.fixed_inflow
+        """Flow into the tunnel opening (the drained wall and the fixed cells), m^3/s per
+        metre, positive inwards."""
+        return self.fixed_inflow + self.drain_inflow
 
     @property
     def mass_balance_residual(self) -> float:
         """Net boundary inflow minus the flow into the fixed cells (0 up to solver error)."""
-        return sum(flow.net for flow in self.boundary.values()) - self.fixed_inflow
+        return sum(flow.net for flow in self.boundary.values()) - self.opening_flow_rate
 
 
 def _cell_mask(grid: CellGrid, name: str, mask, default: bool) -> np.ndarray:
@@ -233,7 +247,7 @@ def _solve_linear(matrix: sp.csr_matrix, rhs: np.ndarray, method: str, tol: floa
 
 
 def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active=None,
-                fixed=None, fixed_head=None, open_x=None, open_y=None,
+                fixed=None, fixed_head=None, open_x=None, open_y=None, drain: WallDrain | None = None,
                 gamma_w: float = GAMMA_W, method: str = "direct", tol: float = 1e-10) -> FlowField:
     """Solve steady Darcy flow on ``grid``.
 
@@ -247,6 +261,8 @@ def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active
         scalar or per cell.
     open_x, open_y : open fraction in [0, 1] of each x-normal face ``(ny, nx+1)`` and
         y-normal face ``(ny+1, nx)``, multiplying its transmissibility (cut cells).
+    drain : a drained stretch of a wall (heads held on the wall itself, reached from the
+        active cells next to it; see :mod:`coupling.flow.wall_drain`).
     method : ``"direct"`` (SuperLU) or ``"amg"`` (pyamg smoothed aggregation + CG, to
         relative residual ``tol``).
 
@@ -289,6 +305,13 @@ def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active
     known_head = _ghosted(np.where(fixed, head_fixed, 0.0), sides)
     free = active & ~fixed
     n_free = int(free.sum())
+    drain_t, drain_th = np.zeros(grid.shape), np.zeros(grid.shape)
+    if drain is not None:
+        if not np.all(free.flat[drain.cell]):
+            raise ValueError("drain links must start at active cells that are not fixed")
+        link = k.flat[drain.cell] * drain.conductance
+        np.add.at(drain_t.reshape(-1), drain.cell, link)
+        np.add.at(drain_th.reshape(-1), drain.cell, link * drain.head)
     head = known_head.copy()
     if n_free:
         index = np.full(grid.shape, -1)
@@ -296,8 +319,8 @@ def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active
         west, east, south, north = tx[:, :-1], tx[:, 1:], ty[:-1, :], ty[1:, :]
         neighbours = ((west, (slice(1, -1), slice(0, -2))), (east, (slice(1, -1), slice(2, None))),
                       (south, (slice(0, -2), slice(1, -1))), (north, (slice(2, None), slice(1, -1))))
-        rhs = sum(t * known_head[at] for t, at in neighbours)
-        anchored = sum(t * known[at] for t, at in neighbours) > 0
+        rhs = sum(t * known_head[at] for t, at in neighbours) + drain_th
+        anchored = (sum(t * known[at] for t, at in neighbours) + drain_t) > 0
         ia, ib, tv = [], [], []
         for t, a, b in ((tx[:, 1:-1], index[:, :-1], index[:, 1:]), (ty[1:-1, :], index[:-1, :], index[1:, :])):
             link = (a >= 0) & (b >= 0) & (t > 0)
@@ -306,13 +329,18 @@ def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active
             tv.append(t[link])
         ia, ib, tv = np.concatenate(ia), np.concatenate(ib), np.concatenate(tv)
         _require_anchored(free, ia, ib, anchored[free])
-        diag = (west + east + south + north)[free]
+        diag = (west + east + south + north + drain_t)[free]
         diagonal = np.arange(n_free)
         matrix = sp.csr_matrix((np.concatenate([diag, -tv, -tv]),
                                 (np.concatenate([diagonal, ia, ib]), np.concatenate([diagonal, ib, ia]))),
                                shape=(n_free, n_free))
         head[1:-1, 1:-1][free] = _solve_linear(matrix, rhs[free], method, tol)
-    return _field(grid, k, head, tx, ty, active, fixed, gamma_w)
+    field = _field(grid, k, head, tx, ty, active, fixed, gamma_w)
+    if drain is None:
+        return field
+    link = k.flat[drain.cell] * drain.conductance
+    inflow = float(np.sum(link * (head[1:-1, 1:-1].flat[drain.cell] - drain.head)))
+    return dataclasses.replace(field, drain=drain, drain_inflow=inflow)
 
 
 def _transmissibilities(grid: CellGrid, kk: np.ndarray, sides: dict, open_x: np.ndarray,
@@ -399,8 +427,10 @@ def _arc_span(opening_deg: tuple[float, float]) -> tuple[float, float]:
 class TunnelFlowModel:
     """The paper's flow set-up on a grid, built once by :func:`build_tunnel_flow`.
 
-    ``active`` excludes the cells whose centre is inside the tunnel; ``opening`` marks the
-    p = 0 cells; ``open_x``, ``open_y`` are the open fractions of the faces the wall cuts.
+    ``active`` excludes the cells whose centre is inside the tunnel; ``drain`` links the soil
+    cells in front of the opening to p = 0 on the wall itself; ``wall`` marks the soil cells
+    the wall overlaps or that touch a tunnel cell; ``open_x``, ``open_y`` are the open
+    fractions of the faces the wall cuts.
     """
 
     grid: CellGrid
@@ -409,7 +439,7 @@ class TunnelFlowModel:
     water_table: float
     active: np.ndarray
     wall: np.ndarray
-    opening: np.ndarray
+    drain: WallDrain
     open_x: np.ndarray
     open_y: np.ndarray
     gamma_w: float = GAMMA_W
@@ -420,10 +450,8 @@ class TunnelFlowModel:
 
     def solve(self, conductivity, method: str = "direct", tol: float = 1e-10) -> FlowField:
         """Solve for a conductivity field (m/s, one value per cell; inactive cells ignored)."""
-        _, y = self.grid.centres()
         return solve_darcy(self.grid, conductivity, self.boundary, active=self.active,
-                           fixed=self.opening, fixed_head=y, open_x=self.open_x, open_y=self.open_y,
-                           gamma_w=self.gamma_w, method=method, tol=tol)
+                           drain=self.drain, open_x=self.open_x, open_y=self.open_y, gamma_w=self.gamma_w, method=method, tol=tol)
 
 
 def _blocked_length(lo, hi, centre: float, radius: float, offset) -> np.ndarray:
@@ -440,16 +468,14 @@ def build_tunnel_flow(grid: CellGrid, tunnel: TunnelGeometry, opening_deg: tuple
     Boundary conditions (paper, section 3.1.2): head ``water_table`` on all four sides, i.e.
     p = 0 at the strata top when the water table is at the top and hydrostatic
     ``p = gamma_w (water_table - y)`` on the sides and bottom; the tunnel is impermeable; the
-    opening cells are held at p = 0 (head = their centre elevation).
+    wall is held at p = 0 over the opening's arc ``opening_deg = (start, end)`` (degrees from
+    the crown, clockwise from ``start``; ``(0, 360)`` drains the whole ring), on the wall
+    itself (:func:`~coupling.flow.wall_drain.wall_drain`).
 
     Cut cells: a cell is active (soil) iff its centre lies outside the tunnel circle. Faces
     the wall crosses keep only the open part of their length (``cut_faces=True``), so the
     ring's staircase does not add flow area. The *wall cells* are the active cells that the
-    circle overlaps or that touch an inactive cell; the *opening* cells are the wall cells
-    whose centre angle (from the crown, clockwise) lies in the arc ``opening_deg =
-    (start, end)``, read clockwise from ``start``; ``(0, 360)`` drains the whole ring. If
-    the arc is shorter than a cell and holds no wall-cell centre, the wall cell nearest
-    to the arc's midpoint is used.
+    circle overlaps or that touch an inactive cell.
 
     Parameters
     ----------
@@ -480,14 +506,7 @@ def build_tunnel_flow(grid: CellGrid, tunnel: TunnelGeometry, opening_deg: tuple
     padded = np.pad(~active, 1, constant_values=False)
     touches = padded[:-2, 1:-1] | padded[2:, 1:-1] | padded[1:-1, :-2] | padded[1:-1, 2:]
     wall = active & (overlapped | touches)
-
-    angle = tunnel.angle_of(x, y)
-    offset = (angle - start) % 360.0
-    opening = wall & (offset <= span) if span < 360.0 else wall.copy()
-    if not opening.any():
-        mid = (start + span / 2) % 360.0
-        distance = np.where(wall, np.abs((angle - mid + 180.0) % 360.0 - 180.0), np.inf)
-        opening.flat[int(np.argmin(distance))] = True
+    drain = wall_drain(grid, tunnel, (start, (start + span) % 360.0) if span < 360.0 else (0.0, 360.0))
 
     open_x = np.ones((grid.ny, grid.nx + 1))
     open_y = np.ones((grid.ny + 1, grid.nx))
@@ -502,5 +521,5 @@ def build_tunnel_flow(grid: CellGrid, tunnel: TunnelGeometry, opening_deg: tuple
         np.clip(open_y, 0.0, 1.0, out=open_y)
     return TunnelFlowModel(grid=grid, tunnel=tunnel,
                            opening_deg=(float(opening_deg[0]), float(opening_deg[1])),
-                           water_table=float(water_table), active=active, wall=wall, opening=opening,
+                           water_table=float(water_table), active=active, wall=wall, drain=drain,
                            open_x=open_x, open_y=open_y, gamma_w=gamma_w)

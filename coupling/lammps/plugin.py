@@ -77,8 +77,10 @@ def _declare(library: ctypes.CDLL) -> None:
         ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int]
     library.cavein_darcy_solid_fraction.argtypes = [
         ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int]
+    library.cavein_darcy_set_seepage_factor.argtypes = [
+        ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int, ctypes.c_double]
     for function in (library.cavein_darcy_grid, library.cavein_darcy_set_pressure,
-                     library.cavein_darcy_solid_fraction):
+                     library.cavein_darcy_solid_fraction, library.cavein_darcy_set_seepage_factor):
         function.restype = ctypes.c_int
 
 
@@ -134,6 +136,20 @@ class DarcyDragFix:
         status = self.library.cavein_darcy_set_pressure(
             self.lmp.lmp, self.fix_id.encode(), values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
             self.grid.nx, self.grid.ny)
+        _check(status, self.fix_id, got=values.size, want=self.grid.shape)
+
+    def set_seepage_factor(self, factor: np.ndarray, gamma_w: float) -> None:
+        """Scale the seepage part of the force cell by cell (``factor`` shaped ``(ny, nx)``,
+        finite and > 0), keeping the buoyancy ``V gamma_w`` (``gamma_w`` in N/m^3)."""
+        values = np.ascontiguousarray(np.asarray(factor, dtype=np.float64))
+        if values.shape != self.grid.shape:
+            raise ValueError(f"seepage factor has shape {values.shape} but fix '{self.fix_id}' holds a "
+                             f"grid of shape (ny, nx) = {self.grid.shape}")
+        if not (np.all(np.isfinite(values)) and np.all(values > 0)):
+            raise ValueError("seepage factor must be finite and > 0 in every cell")
+        status = self.library.cavein_darcy_set_seepage_factor(
+            self.lmp.lmp, self.fix_id.encode(), values.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+            self.grid.nx, self.grid.ny, float(gamma_w))
         _check(status, self.fix_id, got=values.size, want=self.grid.shape)
 
     def solid_fraction(self) -> np.ndarray:

@@ -27,7 +27,7 @@ from coupling.config.run import CouplingSettings, RunConfig
 from coupling.config.tomlio import toml_name
 from coupling.engines import open_engine
 from coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
-from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
+from coupling.leakage.flow import cell_fields, flow_setup, seepage_factor, solve_flow
 from coupling.leakage.monitor import layer_settlement, load_layers, pick_layers, save_layers
 from coupling.leakage.outputs import RunOutputs
 from coupling.output.atomic import write_json_atomic
@@ -98,7 +98,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         layers = (load_layers(out / saved_layers) if saved_layers
                   else pick_layers(engine.local_disks(), config.strata, comm))
         if rank == 0:
-            outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None,
+            outputs = RunOutputs.open(out, config, setup.porosity_grid, layers.heights, resume_rows=state.rows if resume else None,
                                      resume_interval=state.interval if resume else None)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
@@ -132,11 +132,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                 pressure = np.empty(setup.grid.shape)
             if comm is not None:
                 comm.Bcast(pressure, root=0)
-            engine.set_pressure(pressure)
+            engine.set_pressure(pressure, seepage_factor(setup, porosity, config.coupling.drag_law))
             if state.interval % config.coupling.snapshot_every == 0:
                 # The state at the start of the interval: disks, the porosity measured on
                 # them, and the flow field they will feel during it.
-                _snapshot(engine, outputs, state, porosity, conductivity, flow)
+                _snapshot(engine, outputs, state, porosity, conductivity, flow, setup)
             engine.advance(steps)
             state.interval += 1
             state.time = state.interval * steps * config.timestep
@@ -242,7 +242,9 @@ def _check_speed(engine, config: RunConfig, state: CouplingState) -> None:
             "the outputs hold every interval before")
 
 
-def _snapshot(engine, outputs, state, porosity, conductivity, flow) -> None:
+def _snapshot(engine, outputs, state, porosity, conductivity, flow, setup) -> None:
+    """Cell fields and contacts at the start of an interval; the fields are on the porosity
+    cells (heads and pressures averaged over their pressure cells)."""
     network = engine.contacts()
     if network is None:
         return
@@ -253,8 +255,9 @@ def _snapshot(engine, outputs, state, porosity, conductivity, flow) -> None:
     j_at = np.searchsorted(ids[order], chains["j"])
     contacts = dict(chains, xi=position["x"][i_at], yi=position["y"][i_at],
                     xj=position["x"][j_at], yj=position["y"][j_at])
-    head = flow.head if flow is not None else np.full(porosity.shape, np.nan)
-    pressure = flow.pressure if flow is not None else np.full(porosity.shape, np.nan)
+    nothing = np.full(porosity.shape, np.nan)
+    head = setup.to_porosity_cells(flow.head) if flow is not None else nothing
+    pressure = setup.to_porosity_cells(flow.pressure) if flow is not None else nothing
     outputs.snapshot(state.interval, state.time, dict(porosity=porosity, conductivity_m_s=conductivity,
                                                        head_m=head, pore_pressure_pa=pressure), contacts)
 
