@@ -12,7 +12,7 @@ Public API
 RingConfig (and Geometry, Layout, Lining, Joints, Soil, Loading, Solver)
     parameters, SI; ``read_config(path)`` reads a TOML file.
 LoadTable.read_csv(path), LoadState
-    earth pressure at the 12 sector angles, moment by moment.
+    earth pressure at the 12 sector angles (kPa), moment by moment.
 analyse(config, table) -> RingResult
     the sequence; ``RingResult.moments`` are MomentRecord with NodeRecord nodes,
     ``RingResult.write_json(path)`` writes ring.json atomically.
@@ -23,7 +23,7 @@ Examples
 --------
 >>> import numpy as np
 >>> import structural
->>> table = structural.LoadTable((structural.LoadState(1, np.full(12, 8e3)),))
+>>> table = structural.LoadTable((structural.LoadState(1, pressure_kpa=np.full(12, 8.0)),))
 >>> structural.analyse(structural.RingConfig(), table).moments[0].collapsed
 False
 """

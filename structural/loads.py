@@ -3,8 +3,8 @@
 A table gives, for each moment, at the 12 sector angles 0, 30, ..., 330 deg
 from the crown (clockwise):
 
-- the effective earth pressure (kPa at the boundary, Pa inside), as the DEM's
-  contacts give it;
+- the effective earth pressure (kPa, as in the CSV, the strata series and the
+  report; the ring converts to Pa inside), as the DEM's contacts give it;
 - the pore-water pressure on the extrados (optional column ``water_kPa``;
   absent means zero). The ring carries the total load, effective plus pore
   pressure (Terzaghi): the DEM's contact pressure alone leaves the water out;
@@ -19,19 +19,19 @@ carries nothing anywhere inside it).
 Examples
 --------
 >>> import numpy as np
->>> state = LoadState(1, np.arange(12) * 1000.0)
->>> [round(float(v), 6) for v in state.pressure_at([15.0, 345.0])]
-[500.0, 5500.0]
->>> float(state.water.max()), float(state.bedding.min())
-(0.0, 1.0)
->>> gap = LoadState(2, np.zeros(12), bedding=np.r_[0.0, np.ones(11)])
+>>> state = LoadState(1, pressure_kpa=np.arange(12.0))
+>>> [round(float(v), 6) for v in state.pressure_kpa_at([15.0, 345.0])]
+[0.5, 5.5]
+>>> float(state.pressure_pa[1]), float(state.water_kpa.max()), float(state.bedding.min())
+(1000.0, 0.0, 1.0)
+>>> gap = LoadState(2, pressure_kpa=np.zeros(12), bedding=np.r_[0.0, np.ones(11)])
 >>> gap.bedding_at([0.0, 14.9, 15.0, 345.0]).tolist()
 [0.0, 0.0, 1.0, 0.0]
 """
 from __future__ import annotations
 
 import csv
-from dataclasses import dataclass
+from dataclasses import KW_ONLY, dataclass
 from pathlib import Path
 
 import numpy as np
@@ -52,29 +52,44 @@ def _sector_values(name: str, moment: int, values, default: float) -> np.ndarray
 
 @dataclass(frozen=True)
 class LoadState:
-    """One moment: earth pressure and pore pressure (Pa, positive pushing inward) and the
-    bedding factor (0 to 1) at the 12 sector angles."""
+    """One moment: earth pressure and pore pressure (kPa, positive pushing inward, as in the
+    load CSV) and the bedding factor (0 to 1) at the 12 sector angles.
+
+    The pressures are keyword-only and named with their unit (``pressure_kpa``,
+    ``water_kpa``); ``pressure_pa`` and ``water_pa`` give them in Pa, as the ring uses them.
+    """
 
     moment: int
-    pressure: np.ndarray
-    water: np.ndarray | None = None
+    _: KW_ONLY
+    pressure_kpa: np.ndarray
+    water_kpa: np.ndarray | None = None
     bedding: np.ndarray | None = None
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "pressure", _sector_values("pressure", self.moment, self.pressure, 0.0))
-        water = _sector_values("water", self.moment, self.water, 0.0)
+        object.__setattr__(self, "pressure_kpa",
+                           _sector_values("pressure_kpa", self.moment, self.pressure_kpa, 0.0))
+        water = _sector_values("water_kpa", self.moment, self.water_kpa, 0.0)
         if np.any(water < 0):
-            raise ValueError(f"load state of moment {self.moment}: water (pore pressure) must be >= 0, "
+            raise ValueError(f"load state of moment {self.moment}: water_kpa (pore pressure) must be >= 0, "
                              f"got {water.tolist()}")
-        object.__setattr__(self, "water", water)
+        object.__setattr__(self, "water_kpa", water)
         bedding = _sector_values("bedding", self.moment, self.bedding, 1.0)
         if np.any((bedding < 0) | (bedding > 1)):
             raise ValueError(f"load state of moment {self.moment}: bedding must be in [0, 1] "
                              f"(1 soil present, 0 soil gone), got {bedding.tolist()}")
         object.__setattr__(self, "bedding", bedding)
 
-    def pressure_at(self, angle_deg) -> np.ndarray:
-        return interpolate(self.pressure, angle_deg)
+    @property
+    def pressure_pa(self) -> np.ndarray:
+        return self.pressure_kpa * 1e3
+
+    @property
+    def water_pa(self) -> np.ndarray:
+        return self.water_kpa * 1e3
+
+    def pressure_kpa_at(self, angle_deg) -> np.ndarray:
+        """Earth pressure (kPa) at ``angle_deg``, interpolated between the sectors."""
+        return interpolate(self.pressure_kpa, angle_deg)
 
     def bedding_at(self, angle_deg) -> np.ndarray:
         return sector_of(self.bedding, angle_deg)
@@ -129,7 +144,7 @@ class LoadTable:
             key = float(np.mod(a, 360.0))
             if key in moments[m]:
                 raise ValueError(f"{source}: moment {m} gives angle_deg {a} twice")
-            moments[m][key] = (p * 1e3, w * 1e3, b)
+            moments[m][key] = (p, w, b)
         if not moments:
             raise ValueError(f"{source}: no load rows")
         states = []
@@ -140,7 +155,7 @@ class LoadTable:
                                  f"(12 angles), got {angles.tolist()}")
             p, w, b = np.array([moments[m][a] for a in angles]).T
             try:
-                states.append(LoadState(m, p, w, b))
+                states.append(LoadState(m, pressure_kpa=p, water_kpa=w, bedding=b))
             except ValueError as exc:
                 raise ValueError(f"{source}: {exc}") from None
         return cls(tuple(states))

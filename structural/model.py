@@ -61,7 +61,7 @@ class LoadLevel:
     @classmethod
     def of(cls, state, water: bool = True) -> "LoadLevel":
         """The level of a :class:`structural.loads.LoadState` (``water``: with its pore pressure)."""
-        return cls(state.pressure, None, state.water if water else None, state.bedding)
+        return cls(state.pressure_pa, None, state.water_pa if water else None, state.bedding)
 
 
 @dataclass

@@ -24,7 +24,7 @@ from scipy import sparse
 from skfem import BilinearForm, LinearForm
 
 from structural.config import RingConfig
-from structural.loads import LoadState
+from structural.loads import interpolate
 from structural.mesh import RingMesh
 
 
@@ -64,7 +64,7 @@ class PressureLoad:
         self.gravity_force = _line_load.assemble(basis, p=zero, rx=rx, ry=ry, gy=zero - weight)
         forces, rows, cols, data = [], [], [], []
         for k in range(12):
-            hat = LoadState(0, np.eye(12)[k]).pressure_at(self.angle) * self.scale
+            hat = interpolate(np.eye(12)[k], self.angle) * self.scale
             forces.append(_line_load.assemble(basis, p=hat, rx=rx, ry=ry, gy=zero))
             K = _follower_stiffness.assemble(basis, p=hat).tocoo()
             rows.append(K.row); cols.append(K.col); data.append((k, K.data))

@@ -26,7 +26,7 @@ Examples
 >>> import numpy as np
 >>> from structural.config import RingConfig
 >>> from structural.loads import LoadState, LoadTable
->>> table = LoadTable((LoadState(1, np.full(12, 5e3)),))
+>>> table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 5.0)),))
 >>> result = analyse(RingConfig(), table)
 >>> result.moments[0].collapsed, result.moments[0].convergence_mm < 0.01
 (False, True)

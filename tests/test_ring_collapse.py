@@ -17,7 +17,7 @@ def four_joint_ring(**soil):
 
 
 def test_four_plastic_hinges_in_springs_are_reported_not_collapse():
-    table = LoadTable((LoadState(1, np.full(12, 10e3)), LoadState(2, 25e3 * SHAPE)))
+    table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 10.0)), LoadState(2, pressure_kpa=25.0 * SHAPE)))
     second = analyse(four_joint_ring(modulus=2e7), table).moments[1]
     print(second.hinges, second.four_hinge_mechanism, second.lowest_frequency_ratio)
     assert len(second.hinges) >= 4 and second.four_hinge_mechanism
@@ -27,7 +27,7 @@ def test_four_plastic_hinges_in_springs_are_reported_not_collapse():
 
 def test_same_ring_with_its_bedding_gone_is_a_mechanism():
     gone = np.zeros(12)
-    table = LoadTable((LoadState(1, np.full(12, 10e3)), LoadState(2, 25e3 * SHAPE, bedding=gone)))
+    table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 10.0)), LoadState(2, pressure_kpa=25.0 * SHAPE, bedding=gone)))
     result = analyse(four_joint_ring(modulus=2e7), table)
     second = result.moments[1]
     print(second.hinges, second.collapse_criterion, second.collapse_reason)

@@ -9,9 +9,18 @@ from structural.pressure import PressureLoad
 
 
 def test_sector_interpolation_is_periodic_and_linear():
-    state = LoadState(1, np.arange(12.0))
-    assert state.pressure_at([0.0, 30.0, 330.0, 360.0]) == pytest.approx([0.0, 1.0, 11.0, 0.0])
-    assert state.pressure_at([345.0, 15.0, -15.0]) == pytest.approx([5.5, 0.5, 5.5])
+    state = LoadState(1, pressure_kpa=np.arange(12.0))
+    assert state.pressure_kpa_at([0.0, 30.0, 330.0, 360.0]) == pytest.approx([0.0, 1.0, 11.0, 0.0])
+    assert state.pressure_kpa_at([345.0, 15.0, -15.0]) == pytest.approx([5.5, 0.5, 5.5])
+    assert state.pressure_pa == pytest.approx(1e3 * np.arange(12.0))
+
+
+def test_pressures_are_keyword_only_so_an_old_call_in_pa_fails_loudly():
+    # LoadState(1, p) took Pa before the field was named pressure_kpa; it must not be read as kPa.
+    with pytest.raises(TypeError):
+        LoadState(1, np.full(12, 8e3))
+    with pytest.raises(ValueError, match="water_kpa"):
+        LoadState(1, pressure_kpa=np.zeros(12), water_kpa=np.full(12, -1.0))
 
 
 def test_uniform_pressure_has_no_resultant_and_self_weight_weighs_the_ring():

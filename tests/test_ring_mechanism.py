@@ -9,7 +9,7 @@ from structural.sequence import analyse
 # four joints at crown, waists and invert whose narrow contact (2 mm, 4 springs)
 # crushes under the ring's hoop force once an ovalising load opens them
 SHAPE = np.array([1.0, 0.8, 0.5, 0.4, 0.5, 0.8, 1.0, 0.8, 0.5, 0.4, 0.5, 0.8])
-TABLE = LoadTable((LoadState(1, np.full(12, 10e3)), LoadState(2, 25e3 * SHAPE)))
+TABLE = LoadTable((LoadState(1, pressure_kpa=np.full(12, 10.0)), LoadState(2, pressure_kpa=25.0 * SHAPE)))
 
 
 def four_joint_ring(soil: bool) -> RingConfig:

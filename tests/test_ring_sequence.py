@@ -20,7 +20,7 @@ def small_ring():
 
 
 def test_crushing_is_carried_to_the_next_moment():
-    heavy, light = LoadState(1, 40e3 * SHAPE), LoadState(2, np.full(12, 20e3))
+    heavy, light = LoadState(1, pressure_kpa=40.0 * SHAPE), LoadState(2, pressure_kpa=np.full(12, 20.0))
     fresh = analyse(small_ring(), LoadTable((light,)))
     after = analyse(small_ring(), LoadTable((heavy, light)))
     print("fresh", fresh.moments[0].convergence_mm, fresh.moments[0].hinges,
@@ -32,7 +32,7 @@ def test_crushing_is_carried_to_the_next_moment():
 
 
 def test_records_and_ring_json(tmp_path):
-    table = LoadTable((LoadState(1, np.full(12, 8e3)), LoadState(2, 12e3 * SHAPE)))
+    table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 8.0)), LoadState(2, pressure_kpa=12.0 * SHAPE)))
     result = analyse(RingConfig(solver=Solver(elements=48)), table)
     path = result.write_json(tmp_path / "out" / "ring.json")
     data = json.loads(path.read_text())
@@ -50,7 +50,7 @@ def test_records_and_ring_json(tmp_path):
 
 
 def test_ring_json_write_is_atomic(tmp_path, monkeypatch):
-    table = LoadTable((LoadState(1, np.full(12, 8e3)),))
+    table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 8.0)),))
     result = analyse(RingConfig(solver=Solver(elements=24)), table)
     path = result.write_json(tmp_path / "ring.json")
     before = path.read_text()

@@ -97,7 +97,9 @@ def test_water_column_and_its_switch(tmp_path):
     rows = "".join(f"1,{a},6.0,4.0,1\n" for a in range(0, 360, 30))
     path.write_text("moment,angle_deg,pressure_kPa,water_kPa,bedding\n" + rows)
     table = LoadTable.read_csv(path)
-    assert table.states[0].water == pytest.approx(np.full(12, 4e3))
+    # kPa in the file and in the record; the ring takes Pa
+    assert table.states[0].water_kpa == pytest.approx(np.full(12, 4.0))
+    assert table.states[0].water_pa == pytest.approx(np.full(12, 4e3))
     cfg = RingConfig(joints=Joints(model="rigid"), lining=Lining(section="elastic"), solver=Solver(elements=48))
     wet = analyse(cfg, table).moments[0]
     dry = analyse(RingConfig(joints=cfg.joints, lining=cfg.lining, solver=cfg.solver,
@@ -115,7 +117,7 @@ def test_old_tables_read_with_no_water_and_full_bedding(tmp_path):
     path = tmp_path / "loads.csv"
     path.write_text("# old\nmoment,angle_deg,pressure_kPa\n" + "".join(f"1,{a},5.0\n" for a in range(0, 360, 30)))
     state = LoadTable.read_csv(path).states[0]
-    assert state.water.tolist() == [0.0] * 12 and state.bedding.tolist() == [1.0] * 12
+    assert state.water_kpa.tolist() == [0.0] * 12 and state.bedding.tolist() == [1.0] * 12
     bad = tmp_path / "bad.csv"
     bad.write_text("moment,angle_deg,pressure_kPa,bedding\n" + "".join(f"1,{a},5.0,2\n" for a in range(0, 360, 30)))
     with pytest.raises(ValueError, match=r"bedding must be in \[0, 1\]"):

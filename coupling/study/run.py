@@ -75,7 +75,7 @@ def load_history(series: TimeSeries) -> dict[str, np.ndarray]:
 
 
 def moment_loads(series: TimeSeries, moments: list[KeyMoment]) -> LoadTable:
-    """The ring's load state at each key moment (kPa in the series, Pa in the table).
+    """The ring's load state at each key moment (kPa, as in the series).
 
     The earth pressure is the interval mean (the paper records each segment's average
     contact force), at impact moments the interval maximum of each sector; with it the
@@ -119,8 +119,8 @@ def write_loads_csv(table: LoadTable, path: pathlib.Path) -> pathlib.Path:
         writer = csv.writer(fh)
         writer.writerow(["moment", "angle_deg", "pressure_kPa", "water_kPa", "bedding"])
         for state in table.states:
-            for angle, p, w, b in zip(SECTOR_ANGLES, state.pressure, state.water, state.bedding):
-                writer.writerow([state.moment, f"{angle:g}", repr(float(p) / 1e3), repr(float(w) / 1e3),
+            for angle, p, w, b in zip(SECTOR_ANGLES, state.pressure_kpa, state.water_kpa, state.bedding):
+                writer.writerow([state.moment, f"{angle:g}", repr(float(p)), repr(float(w)),
                                  repr(float(b))])
     return path
 
