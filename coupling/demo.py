@@ -24,7 +24,7 @@ from dataclasses import asdict, dataclass, field
 
 import lammps
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from coupling.flow.darcy import BoundaryHeads, solve_darcy
 from coupling.flow.permeability import (SOILS, KozenyCarman, conductivity_from_solid_fraction,

@@ -21,7 +21,7 @@ import pathlib
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from tqdm import tqdm
+from tqdm.auto import tqdm
 
 from coupling.config.run import CouplingSettings, RunConfig
 from coupling.config.tomlio import toml_name

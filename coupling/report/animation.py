@@ -8,13 +8,12 @@ from __future__ import annotations
 
 import pathlib
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.animation import PillowWriter
 
 from coupling.report.run_data import RunData, read_dump
 from coupling.report.strata import band_of, draw_disks
-from coupling.report.style import draw_tunnel, strata_axes
+from coupling.report.style import draw_tunnel, strata_axes, subplots
 
 
 def frame_picks(count: int, max_frames: int) -> np.ndarray:
@@ -56,7 +55,7 @@ def _write_gif(run: RunData, out_path: pathlib.Path, picks: np.ndarray, fps: int
     initial = run.first_dump()
     height = run.strata.domain.height
     aspect = height / run.strata.domain.width
-    fig, ax = plt.subplots(figsize=(5.0, 5.0 * aspect + 0.7), layout="constrained")
+    fig, ax = subplots(figsize=(5.0, 5.0 * aspect + 0.7), layout="constrained")
     writer = PillowWriter(fps=fps)
     with writer.saving(fig, str(out_path), dpi=dpi):
         for pick in picks:
@@ -68,4 +67,3 @@ def _write_gif(run: RunData, out_path: pathlib.Path, picks: np.ndarray, fps: int
             strata_axes(ax, run.strata)
             ax.set_title(f"t = {time_s:.3f} s, {initial.ids.size - frame.ids.size} disks lost", fontsize=9)
             writer.grab_frame()
-    plt.close(fig)

@@ -8,12 +8,11 @@ the opening) and 240/270/300 (the opening's side), bottom 150/180/210 degrees.
 """
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from coupling.leakage.moments import crown_pressure_kpa
 from coupling.report.run_data import RunData
-from coupling.report.style import Drawing, moment_colors, moment_label
+from coupling.report.style import Drawing, moment_colors, moment_label, subplots
 from structural.angles import SECTOR_ANGLES, SECTOR_DEG
 
 GROUPS = (("top", (330, 0, 30)), ("waist, away from the opening", (60, 90, 120)),
@@ -39,7 +38,7 @@ def moment_loads(sector_kpa: np.ndarray, moments) -> dict[int, np.ndarray]:
 def history_figure(run: RunData, moments):
     """Fig. 12: sector pressure against time, grouped, with the key moments marked."""
     time, loads = run.time_s, run.sector_kpa
-    fig, axes = plt.subplots(len(GROUPS), 1, figsize=(8.0, 2.3 * len(GROUPS) + 0.8), sharex=True,
+    fig, axes = subplots(len(GROUPS), 1, figsize=(8.0, 2.3 * len(GROUPS) + 0.8), sharex=True,
                              layout="constrained")
     for ax, (name, angles) in zip(axes, GROUPS):
         for angle in angles:
@@ -68,7 +67,7 @@ def polar_figure(run: RunData, moments):
     groups = [[m for m in moments if m.number <= 3], [m for m in moments if m.number > 3]]
     groups = [g for g in groups if g]
     colours = dict(zip([m.number for m in moments], moment_colors(len(moments))))
-    fig, axes = plt.subplots(1, len(groups), figsize=(5.0 * len(groups), 5.2), squeeze=False,
+    fig, axes = subplots(1, len(groups), figsize=(5.0 * len(groups), 5.2), squeeze=False,
                              subplot_kw={"projection": "polar"}, layout="constrained")
     largest = max(float(np.max(v)) for v in loads.values()) or 1.0
     smallest = min(float(np.min(v)) for v in loads.values())

@@ -11,11 +11,10 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from coupling.report.run_data import DiskFrame, RunData
-from coupling.report.style import MM, Drawing, moment_colors, moment_label
+from coupling.report.style import MM, Drawing, moment_colors, moment_label, subplots
 
 
 @dataclass(frozen=True)
@@ -63,7 +62,7 @@ def monitoring_figure(run: RunData, moments):
     if not profiles:
         raise ValueError("the run has no monitoring layers (series metadata layer_heights_m is empty)")
     colours = moment_colors(len(moments))
-    fig, axes = plt.subplots(len(profiles), 1, figsize=(7.5, 1.9 * len(profiles) + 1.2), sharex=True,
+    fig, axes = subplots(len(profiles), 1, figsize=(7.5, 1.9 * len(profiles) + 1.2), sharex=True,
                              squeeze=False, layout="constrained")
     axes = axes[:, 0]
     ring = run.strata.tunnel_geometry

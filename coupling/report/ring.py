@@ -8,10 +8,9 @@ inside, axial force positive in compression), convergence in mm.
 """
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
-from coupling.report.style import Drawing, moment_colors, panel_grid
+from coupling.report.style import Drawing, moment_colors, panel_grid, subplots
 
 DEFORMED_SHARE = 0.2  # the largest displacement is drawn as this share of the radius
 
@@ -40,7 +39,7 @@ def forces_figure(ring, joints_deg):
     """Fig. 14: bending moment and axial force around the ring, one line per moment."""
     records = analysed(ring)
     colours = moment_colors(max(m.moment for m in ring.moments))
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8.0, 6.5), sharex=True, layout="constrained")
+    fig, (top, bottom) = subplots(2, 1, figsize=(8.0, 6.5), sharex=True, layout="constrained")
     for record in records:
         nodes = node_table(record)
         colour = colours[record.moment - 1]
@@ -65,7 +64,7 @@ def forces_figure(ring, joints_deg):
 def collapse_figure(ring):
     """Fig. 15: load moment against top-bottom convergence, hinges as they form."""
     records = analysed(ring)
-    fig, ax = plt.subplots(figsize=(7.0, 4.8), layout="constrained")
+    fig, ax = subplots(figsize=(7.0, 4.8), layout="constrained")
     prototype = [m.convergence_prototype_mm for m in records]
     numbers = [m.moment for m in records]
     ax.plot(prototype, numbers, "o-", color="k", lw=1.5)

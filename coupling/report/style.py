@@ -1,8 +1,10 @@
 """What every report figure shares: the Figure record, saving, panel grids, labels, the tunnel.
 
-Figures are drawn headless (matplotlib's Agg backend) and saved as PNG (150 dpi) and SVG.
-Layers with thousands of disks or contacts are rasterized inside the SVG, so the vector
-file stays small while axes and text stay vector.
+Figures are matplotlib ``Figure`` objects made without pyplot (:func:`subplots`): drawing
+a report needs no display and never selects or changes the backend, so a notebook that
+imports cavein keeps its own. They are saved as PNG (150 dpi) and SVG. Layers with
+thousands of disks or contacts are rasterized inside the SVG, so the vector file stays
+small while axes and text stay vector.
 """
 from __future__ import annotations
 
@@ -11,13 +13,11 @@ import pathlib
 import textwrap
 from dataclasses import dataclass
 
-import matplotlib
+import numpy as np
+from matplotlib import colormaps
+from matplotlib.figure import Figure as MatplotlibFigure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from coupling.leakage.moments import KeyMoment  # noqa: E402
+from coupling.leakage.moments import KeyMoment
 
 DPI = 150
 MM = 1e3  # m -> mm for the axes
@@ -25,6 +25,19 @@ RASTER_ABOVE = 500  # artists with more elements than this are rasterized in the
 KIND_WORDS = {"leak_start": "leak start", "arch_formed": "arch formed", "arch_failed": "arch failed",
               "end_of_run": "end of run",
               "impact": "impact"}
+
+
+def subplots(nrows: int = 1, ncols: int = 1, *, figsize, layout: str = "constrained", **kwargs):
+    """A figure and its axes as ``pyplot.subplots`` gives them, but not registered with pyplot.
+
+    Examples
+    --------
+    >>> fig, axes = subplots(2, 1, figsize=(4.0, 3.0), sharex=True)
+    >>> type(fig).__name__, len(axes), fig.get_layout_engine().__class__.__name__
+    ('Figure', 2, 'ConstrainedLayoutEngine')
+    """
+    fig = MatplotlibFigure(figsize=figsize, layout=layout)
+    return fig, fig.subplots(nrows, ncols, **kwargs)
 
 
 @dataclass(frozen=True)
@@ -48,12 +61,12 @@ class Drawing:
 
 
 def save(drawing: Drawing, out_dir: pathlib.Path) -> Figure:
-    """Write the drawing as ``figNN_slug.png`` and ``.svg`` in ``out_dir`` and close it.
+    """Write the drawing as ``figNN_slug.png`` and ``.svg`` in ``out_dir``.
 
     Examples
     --------
     >>> import tempfile
-    >>> fig, ax = plt.subplots()
+    >>> fig, ax = subplots(figsize=(4.0, 3.0))
     >>> _ = ax.plot([0, 1], [0, 1])
     >>> saved = save(Drawing(fig, 12, "loads", "Sector loads"), pathlib.Path(tempfile.mkdtemp()))
     >>> saved.png.name, saved.vector.suffix, saved.png.stat().st_size > 1000
@@ -69,7 +82,6 @@ def save(drawing: Drawing, out_dir: pathlib.Path) -> Figure:
     vector = png.with_suffix(".svg")
     fig.savefig(png, dpi=DPI)
     fig.savefig(vector)
-    plt.close(fig)
     return Figure(number=number, title=drawing.title, png=png, vector=vector)
 
 
@@ -77,8 +89,8 @@ def panel_grid(count: int, panel_in: tuple[float, float], columns: int = 3, **kw
     """A figure with ``count`` panels in rows of ``columns``; the axes as a flat list."""
     columns = max(1, min(columns, count))
     rows = math.ceil(count / columns)
-    fig, axes = plt.subplots(rows, columns, figsize=(panel_in[0] * columns, panel_in[1] * rows + 0.6),
-                             squeeze=False, layout="constrained", **kwargs)
+    fig, axes = subplots(rows, columns, figsize=(panel_in[0] * columns, panel_in[1] * rows + 0.6),
+                         squeeze=False, **kwargs)
     flat = list(axes.ravel())
     for ax in flat[count:]:
         ax.set_visible(False)
@@ -95,7 +107,7 @@ def moment_label(moment: KeyMoment) -> str:
 
 def moment_colors(count: int) -> list:
     """One distinct colour per moment, the same in every figure."""
-    cmap = plt.get_cmap("tab10")
+    cmap = colormaps["tab10"]
     return [cmap(k % 10) for k in range(count)]
 
 

@@ -13,19 +13,16 @@ from __future__ import annotations
 import json
 import pathlib
 
-import matplotlib
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from coupling.leakage.moments import crown_pressure_kpa  # noqa: E402
-from coupling.output.series import read_time_series  # noqa: E402
+from coupling.leakage.moments import crown_pressure_kpa
+from coupling.output.series import read_time_series
+from coupling.report.style import subplots
 
 
 def comparison_figure(out: pathlib.Path, names: list[str], stem: pathlib.Path) -> pathlib.Path:
     """Draw the cases found in ``out/<name>/`` into ``stem.png`` and ``stem.svg``; returns the PNG."""
-    fig, (crown_ax, inrush_ax, ring_ax) = plt.subplots(1, 3, figsize=(15, 4.5), layout="constrained")
+    fig, (crown_ax, inrush_ax, ring_ax) = subplots(1, 3, figsize=(15, 4.5), layout="constrained")
     largest = []
     for k, name in enumerate(names):
         folder = pathlib.Path(out) / name
@@ -55,5 +52,4 @@ def comparison_figure(out: pathlib.Path, names: list[str], stem: pathlib.Path) -
     png.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(png, dpi=150)
     fig.savefig(png.with_suffix(".svg"))
-    plt.close(fig)
     return png
