@@ -13,6 +13,7 @@ from coupling.config.study import load_study_config
 from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
+from coupling.report import ring_figures
 from coupling.strata.calibrate_cli import register as register_calibrate
 from coupling.study.run import postprocess, run_study
 from coupling.study.sweep import load_sweep, run_sweep
@@ -156,7 +157,7 @@ def build_parser() -> argparse.ArgumentParser:
 
     register_calibrate(commands)
 
-    register_ring(commands)
+    register_ring(commands, figures=ring_figures)
     return parser
 
 

@@ -77,6 +77,26 @@ class RingResult:
     def write_json(self, path) -> Path:
         return write_json_atomic(path, self.to_dict())
 
+    @classmethod
+    def from_dict(cls, data: dict) -> "RingResult":
+        """The result of its :meth:`to_dict` form (as in ``ring.json``; other keys are ignored).
+
+        Examples
+        --------
+        >>> node = NodeRecord(0.0, 0.0, -0.5, 1.0, 2.0)
+        >>> rec = MomentRecord(1, 0.5, 25.0, [12.0], [], False, True, 1.0, "static", 0.5, "", [node])
+        >>> RingResult.from_dict(json.loads(json.dumps(RingResult([rec], None).to_dict()))) == RingResult([rec], None)
+        True
+        """
+        moments = [MomentRecord(**{**m, "nodes": [NodeRecord(**n) for n in m["nodes"]]}) for m in data["moments"]]
+        return cls(moments, data["collapse_moment"])
+
+    @classmethod
+    def read_json(cls, path) -> "RingResult":
+        """Read a ``ring.json``."""
+        with Path(path).open() as fh:
+            return cls.from_dict(json.load(fh))
+
 
 def write_json_atomic(path, data) -> Path:
     """Write atomically: a killed run leaves the old file or none, never half of one."""

@@ -15,7 +15,7 @@ MODULES = ["coupling." + m for m in (
 MODULES += ["structural"] + ["structural." + m for m in (
     "angles", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history",
-    "stability")]
+    "stability", "outputs")]
 
 
 @pytest.mark.parametrize("name", MODULES)

@@ -7,7 +7,7 @@ them (:mod:`coupling.report.page`), and the comparison figure of a sweep
 dict_keys(['number', 'title', 'png', 'vector'])
 """
 from coupling.report.animation import make_animation
-from coupling.report.figures import make_figures
+from coupling.report.figures import make_figures, ring_figures
 from coupling.report.style import Figure
 
-__all__ = ["Figure", "make_animation", "make_figures"]
+__all__ = ["Figure", "make_animation", "make_figures", "ring_figures"]

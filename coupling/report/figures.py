@@ -36,12 +36,22 @@ def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_confi
         why = "no ring result" if ring is None else "the ring result has no analysed moment"
         log.warning("report: %s: figures 14-16 (internal forces, collapse curve, deformed ring) skipped", why)
         return figures
+    return figures + ring_figures(ring, ring_config, out_dir)
+
+
+def ring_figures(ring, ring_config, out_dir) -> list[Figure]:
+    """Draw figures 14-16 of a ring result into ``out_dir`` (what ``cavein ring`` draws too).
+
+    ``ring``: a :class:`structural.results.RingResult` with at least one analysed moment;
+    ``ring_config``: its :class:`structural.config.RingConfig` (None: the default ring).
+    """
+    if not analysed(ring):
+        raise ValueError("figures 14-16: the ring result has no analysed moment")
     if ring_config is None:
         ring_config = RingConfig()
     joints = [float(a) for a in ring_config.layout.joints_deg]
-    figures += [save(forces_figure(ring, joints), out_dir), save(collapse_figure(ring), out_dir),
-                save(deformed_figure(ring, ring_config.geometry.centre_radius, joints), out_dir)]
-    return figures
+    return [save(forces_figure(ring, joints), out_dir), save(collapse_figure(ring), out_dir),
+            save(deformed_figure(ring, ring_config.geometry.centre_radius, joints), out_dir)]
 
 
 def check_moments(moments, run: RunData) -> None:

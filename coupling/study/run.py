@@ -5,6 +5,7 @@ moments in the sector history) -> ring (scikit-fem, rank 0) -> report (rank 0)::
 
     DIR/series.h5, snapshots/, dumps/, vtk/   the leakage run (coupling.leakage.run)
     DIR/ring/loads.csv, ring/ring.json         the sector loads at the key moments, the ring
+    DIR/ring/nodes.csv                         the ring's nodes at each analysed moment
     DIR/ring/history.json                      the ring through the whole history (optional)
     DIR/figures/fig08_*.png|svg ... fig16_*    one figure per figure of the paper
     DIR/summary.json, DIR/report.md            the numbers, and a page that shows them
@@ -32,6 +33,7 @@ from coupling.study.summary import build_summary, write_summary
 from structural.angles import SECTOR_ANGLES
 from structural.history import run_history
 from structural.loads import LoadTable
+from structural.outputs import write_ring_outputs
 from structural.results import RingResult
 from structural.sequence import analyse
 
@@ -156,7 +158,7 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
         table = moment_loads(series, moments)
         write_loads_csv(table, out / "ring" / "loads.csv")
         ring = analyse(config.ring, table)
-        ring.write_json(out / "ring" / "ring.json")
+        write_ring_outputs(ring, config.ring, out / "ring", loads_file=out / "ring" / "loads.csv")
     history = None
     if config.report.ring_history:
         stride = config.report.history_stride
