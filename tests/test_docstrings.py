@@ -11,7 +11,8 @@ MODULES = ["coupling." + m for m in (
     "lammps.plugin", "lammps.data_files",
     "output.series", "output.snapshots", "output.vtk", "output.network",
     "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors",
-    "study.summary", "study.sweep", "report.sweep_figure")]
+    "study.summary", "study.sweep", "report.sweep_figure", "report.style")]
+MODULES += ["cavein", "cavein.rundir", "cavein.study"]
 MODULES += ["structural"] + ["structural." + m for m in (
     "angles", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history",
