@@ -27,6 +27,9 @@ from coupling.geometry.grid import CellGrid
 #: The DEM codes that can run the strata stage (:mod:`coupling.engines`).
 ENGINES = ("lammps", "liggghts")
 
+#: How the leakage run dissipates energy (``[coupling] damping_mode``, see :class:`CouplingSettings`).
+DAMPING_MODES = ("local", "viscous", "none")
+
 
 @dataclass(frozen=True)
 class CouplingSettings:
@@ -41,10 +44,18 @@ class CouplingSettings:
     ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
     between disks, engine liggghts only (0: none). ``engine``: the
     DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
-    ``damping``: PFC local damping during the leakage run; None keeps the bed's
-    (``strata.contacts.damping``). PFC practice: a bed is prepared quasi-statically with
-    heavy damping, and a flow is then run with less, since local damping slows every
-    falling grain (0.7 leaves 0.3 g of free fall) and stabilises the arches over an opening.
+    ``damping_mode``: how the leakage run dissipates energy (:data:`DAMPING_MODES`):
+    ``"local"`` (default), PFC local damping of coefficient ``damping`` (None keeps the bed's
+    ``strata.contacts.damping``); ``"viscous"``, a normal dashpot of ``contact_damping``
+    (fraction of critical, in (0, 1)) on every disk-disk and disk-wall contact, and no local
+    damping; ``"none"``, neither (friction alone dissipates). Their laws, measured in
+    ``tests/test_damping.py``: local damping scales a free fall to (1 - damping) of the
+    buoyant one and gives a wall restitution sqrt((1 - damping)/(1 + damping)); the dashpot
+    leaves the free fall buoyant and gives a restitution of about
+    exp(-pi beta / sqrt(1 - beta^2)) (a little above: the contact's pull is cut off).
+    PFC practice: a bed is prepared quasi-statically with heavy damping, and a flow is then
+    run with less, since local damping slows every falling grain (0.7 leaves 0.3 g of free
+    fall) and stabilises the arches over an opening.
     """
 
     SECTION: ClassVar[str] = "coupling"
@@ -61,7 +72,9 @@ class CouplingSettings:
     max_speed: float = key("max_speed_m_s", default=20.0)
     engine: str = key("engine", None, default="lammps")
     liggghts_cohesion: float = key("liggghts_cohesion_J_m3", default=0.0)
+    damping_mode: str = key("damping_mode", None, default="local")
     damping: float | None = key("damping", default=None)
+    contact_damping: float | None = key("contact_damping", default=None)
 
     def __post_init__(self) -> None:
         checks = [
@@ -81,9 +94,22 @@ class CouplingSettings:
             ("liggghts_cohesion", self.liggghts_cohesion == 0 or self.engine == "liggghts",
              f"0 unless {toml_name(CouplingSettings, 'engine')} = 'liggghts' (the LAMMPS engine's cohesion "
              "is its bonds)"),
+            ("damping_mode", self.damping_mode in DAMPING_MODES, " or ".join(repr(m) for m in DAMPING_MODES)),
             ("damping",
              self.damping is None or (isinstance(self.damping, (int, float)) and 0 <= self.damping < 1),
              f"in [0, 1) (PFC local damping; leave it out to keep {toml_name(Contacts, 'damping')})"),
+            ("damping", self.damping is None or self.damping_mode == "local",
+             f"left out unless {toml_name(CouplingSettings, 'damping_mode')} = 'local' (the "
+             f"{self.damping_mode!r} mode has no local damping)"),
+            ("contact_damping",
+             self.contact_damping is None or (isinstance(self.contact_damping, (int, float))
+                                              and 0 < self.contact_damping < 1),
+             "in (0, 1) (the contact dashpot as a fraction of critical damping)"),
+            ("contact_damping", (self.contact_damping is None) == (self.damping_mode != "viscous"),
+             f"given if and only if {toml_name(CouplingSettings, 'damping_mode')} = 'viscous'"),
+            ("damping_mode", self.damping_mode != "viscous" or self.engine == "lammps",
+             f"'local' or 'none' with {toml_name(CouplingSettings, 'engine')} = {self.engine!r} (the "
+             "contact dashpot is set up for the LAMMPS engine only)"),
             ("timestep", self.timestep is None or self.timestep > 0, "> 0 s"),
         ]
         for name, ok, allowed in checks:
@@ -134,9 +160,18 @@ class RunConfig:
 
     @property
     def leakage_damping(self) -> float:
-        """PFC local damping of the leakage run: ``[coupling] damping``, else the bed's."""
+        """PFC local damping of the leakage run: 0 unless ``damping_mode`` is ``"local"``;
+        then ``[coupling] damping``, else the bed's."""
+        if self.coupling.damping_mode != "local":
+            return 0.0
         d = self.coupling.damping
         return self.strata.contacts.damping if d is None else float(d)
+
+    @property
+    def contact_damping(self) -> float:
+        """Normal dashpot of the leakage run's contacts, a fraction of critical (0: none)."""
+        d = self.coupling.contact_damping
+        return 0.0 if d is None else float(d)
 
     @property
     def water_table(self) -> float:

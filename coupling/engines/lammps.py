@@ -6,6 +6,7 @@ evaporate``, wall loads through ``fix wall/gran/region ... contacts``. Runs on e
 """
 from __future__ import annotations
 
+import math
 import pathlib
 from dataclasses import dataclass
 
@@ -29,7 +30,20 @@ def leak_variables(config, setup, out: pathlib.Path) -> dict[str, object]:
                 inrush_every=inrush_every(config),
                 loads_every=loads_every(config), loads_window=steps,
                 dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
-                thermo_every=steps * config.coupling.snapshot_every)
+                thermo_every=steps * config.coupling.snapshot_every,
+                **contact_dashpot_variables(config.contact_damping))
+
+
+def contact_dashpot_variables(beta: float) -> dict[str, object]:
+    """Deck variables of the contact dashpot (``common/linear_contacts.in``,
+    ``common/wall_damping.in``): damping ratio ``beta`` on the disk pairs, and on the walls
+    the restitution of that ratio, from which LAMMPS's ``coeff_restitution`` model makes the
+    same dashpot 2 beta sqrt(m kn). ``beta`` 0: the decks' defaults (no dashpot)."""
+    if beta == 0.0:
+        return {}
+    restitution = math.exp(-math.pi * beta / math.sqrt(1.0 - beta * beta))
+    return dict(contact_damping=beta, wall_dashpot=repr(restitution),
+                wall_damping="coeff_restitution limit_damping")
 
 
 def inrush_radius(config) -> float:
