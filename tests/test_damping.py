@@ -132,7 +132,7 @@ def test_disk_thrown_at_the_floor_rebounds_with_the_modes_restitution(tmp_path, 
 @pytest.mark.parametrize("mode", list(MODES))
 def test_two_disks_thrown_at_each_other_rebound_with_the_modes_restitution(tmp_path, mode):
     config = tiny_with(**MODES[mode])
-    # Two of the largest disks: with the lightest pair (m_eff 3.5 times smaller) a contact
+    # Two of the largest disks (18 steps per contact): with a 5 and a 3 mm disk a contact
     # lasts 13 steps, its compression under local damping 0.7 four, and the step at which
     # the damping turns sign is a large share of it (measured: 0.49 against 0.42).
     da = db = config.strata.particles.d_max
