@@ -1,0 +1,138 @@
+"""What a run will cost, before it starts: disks, steps, memory, core-hours, ranks.
+
+Nothing here runs LAMMPS. The disk count is exact (the packing draws its diameters from the
+preset's seed before any DEM work); the cost comes from a measured throughput in atom-steps
+per second of one core, by default :data:`MEASURED`, or one read from a ``bench/run``
+result. Units: seconds, bytes, core-hours.
+
+Examples
+--------
+>>> import pathlib
+>>> from coupling.config.run import load_run_config
+>>> root = pathlib.Path(__file__).resolve().parents[2]
+>>> plan = plan_run(load_run_config(root / "examples" / "tiny.toml"))
+>>> plan.disks > 500, plan.suggested_ranks
+(True, 1)
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+from dataclasses import dataclass
+
+import numpy as np
+
+from coupling.config.run import RunConfig
+from coupling.strata import bed
+from coupling.strata.packing import diameters_for_porosity
+
+
+@dataclass(frozen=True)
+class Throughput:
+    """Atom-steps per second of one core, where it was measured, and memory per disk."""
+
+    atom_steps_per_core_second: float
+    bytes_per_disk: float
+    source: str
+
+
+MEASURED = Throughput(
+    atom_steps_per_core_second=4.22e6, bytes_per_disk=1120.0,
+    source="bench/run of 2026-12-15 (2-core host): a packed bonded bed of 0.25-2.5 mm disks with "
+           "every strata fix on (bench_polydisperse, median); 1.12 kB per disk (bench_growth)")
+"""The throughput measured on these machines; ``cavein plan --bench FILE`` reads a newer one."""
+
+BYTES_PER_RANK = 100 * 2 ** 20
+"""Fixed memory of one rank (Python, LAMMPS, the flow solver), measured as about 100 MiB."""
+
+DISKS_PER_RANK = 5_000
+"""Below a few thousand disks per rank, halo communication costs more than the pair forces
+save; the suggested rank count keeps at least this many on each."""
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """The size and cost of one run of a config (per metre of tunnel, SI)."""
+
+    disks: int
+    timestep_s: float
+    steps_per_interval: int
+    intervals: int
+    simulated_s: float
+    porosity_cells: tuple[int, int]
+    pressure_cells: tuple[int, int]
+    bed_build_steps_max: int
+    memory_bytes_one_rank: float
+    core_hours_per_simulated_s: float
+    core_hours_leakage: float
+    core_hours_bed_max: float
+    suggested_ranks: int
+    throughput: Throughput
+
+    def wall_hours_per_simulated_s(self, ranks: int) -> float:
+        """At ideal scaling, which holds while each rank has :data:`DISKS_PER_RANK` or more."""
+        return self.core_hours_per_simulated_s / ranks
+
+
+def read_throughput(results_json: pathlib.Path) -> Throughput:
+    """The throughput of a ``bench/run`` results file (``bench/results.json``)."""
+    path = pathlib.Path(results_json)
+    try:
+        results = json.loads(path.read_text())
+        sections = results["sections"]
+        rate = sections["polydisperse"]["atom_steps_per_cpu_second"]["fine/bonded"]["median"]
+        per_disk = sections.get("growth", {}).get("bed_resident_bytes_per_atom_slope") or MEASURED.bytes_per_disk
+        started = results.get("environment", {}).get("started_utc", "?")
+    except (OSError, ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"{path}: not a bench/run result with a polydisperse throughput ({error})") from error
+    return Throughput(float(rate), float(per_disk), f"{path} ({started})")
+
+
+def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
+    """The plan of ``config``'s leakage run and bed build."""
+    strata = config.strata
+    disks = int(diameters_for_porosity(strata, np.random.default_rng(strata.particles.seed)).size)
+    dt = config.timestep
+    steps = config.steps_per_interval
+    per_second = disks * steps / config.coupling.interval
+    core_hours = per_second / throughput.atom_steps_per_core_second / 3600.0
+    build_time = bed.EXPAND_TIME + bed.RELAX_TIME + bed.MAX_SETTLE_TIME + bed.STATIC_TIME
+    build_steps = int(math.ceil(build_time / dt))
+    box = strata.domain
+    nx, ny = (math.ceil(length / config.coupling.cell - 1e-9) for length in (box.width, box.height))
+    refine = config.coupling.refine
+    return RunPlan(
+        disks=disks, timestep_s=dt, steps_per_interval=steps, intervals=config.intervals,
+        simulated_s=config.intervals * config.coupling.interval, porosity_cells=(nx, ny),
+        pressure_cells=(nx * refine, ny * refine), bed_build_steps_max=build_steps,
+        memory_bytes_one_rank=disks * throughput.bytes_per_disk + BYTES_PER_RANK,
+        core_hours_per_simulated_s=core_hours,
+        core_hours_leakage=core_hours * config.intervals * config.coupling.interval,
+        core_hours_bed_max=disks * build_steps / throughput.atom_steps_per_core_second / 3600.0,
+        suggested_ranks=max(1, disks // DISKS_PER_RANK), throughput=throughput)
+
+
+def format_plan(plan: RunPlan, ranks: int | None = None) -> str:
+    """The plan as the lines ``cavein plan`` prints."""
+    ranks = ranks or plan.suggested_ranks
+    lines = [
+        f"disks                 {plan.disks:,}",
+        f"timestep              {plan.timestep_s:.3g} s",
+        f"steps per interval    {plan.steps_per_interval:,}",
+        f"intervals             {plan.intervals:,} ({plan.simulated_s:g} s simulated)",
+        f"porosity cells        {plan.porosity_cells[0]} x {plan.porosity_cells[1]}",
+        f"pressure cells        {plan.pressure_cells[0]} x {plan.pressure_cells[1]}",
+        f"memory                {plan.memory_bytes_one_rank / 2 ** 20:,.0f} MiB on one rank "
+        f"(+{BYTES_PER_RANK / 2 ** 20:.0f} MiB per extra rank)",
+        f"core-hours            {plan.core_hours_per_simulated_s:,.2f} per simulated second, "
+        f"{plan.core_hours_leakage:,.1f} for the leakage run",
+        f"bed build             at most {plan.core_hours_bed_max:,.1f} core-hours "
+        f"({plan.bed_build_steps_max:,} steps; cached and reused)",
+        f"suggested ranks       {plan.suggested_ranks} (at least {DISKS_PER_RANK:,} disks each)",
+        f"wall time on {ranks:<4d}     {plan.wall_hours_per_simulated_s(ranks):,.2f} h per simulated second "
+        "at ideal scaling",
+        f"throughput            {plan.throughput.atom_steps_per_core_second / 1e6:.2f} M atom-steps/s "
+        f"per core, from {plan.throughput.source}",
+    ]
+    return "\n".join(lines)

@@ -1,0 +1,46 @@
+"""``cavein plan``: the size and cost of a run before it starts."""
+from __future__ import annotations
+
+import json
+import pathlib
+
+import pytest
+
+from coupling.config.run import load_run_config
+from coupling.strata.bed import build_bed
+from coupling.study.plan import MEASURED, Throughput, format_plan, plan_run, read_throughput
+
+EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
+
+
+def test_disk_count_is_the_beds(bed_cache):
+    config = load_run_config(EXAMPLES / "tiny.toml")
+    assert plan_run(config).disks == build_bed(config.strata, bed_cache).atoms
+
+
+def test_cost_follows_disks_steps_and_throughput():
+    config = load_run_config(EXAMPLES / "model_test.toml")
+    plan = plan_run(config, Throughput(1e6, 1000.0, "test"))
+    per_second = plan.disks * plan.steps_per_interval / config.coupling.interval
+    assert plan.core_hours_per_simulated_s == pytest.approx(per_second / 1e6 / 3600)
+    assert plan.core_hours_leakage == pytest.approx(plan.core_hours_per_simulated_s * 10.0)
+    assert plan.pressure_cells == (160, 132) and plan.porosity_cells == (40, 33)
+    assert plan.suggested_ranks == plan.disks // 5000
+    # The measured default: the model test costs about what its 2-rank runs took (17.5 min
+    # per simulated second on 2 cores, README), within a factor of 1.5.
+    measured = plan_run(config, MEASURED).core_hours_per_simulated_s
+    assert 0.58 / 1.5 < measured < 0.58 * 1.5
+    text = format_plan(plan, ranks=2)
+    assert f"{plan.disks:,}" in text and "wall time on 2" in text
+
+
+def test_reads_a_bench_result(tmp_path):
+    path = tmp_path / "results.json"
+    path.write_text(json.dumps({"environment": {"started_utc": "T"}, "sections": {
+        "polydisperse": {"atom_steps_per_cpu_second": {"fine/bonded": {"median": 2.5e6}}},
+        "growth": {"bed_resident_bytes_per_atom_slope": 900.0}}}))
+    throughput = read_throughput(path)
+    assert throughput.atom_steps_per_core_second == 2.5e6 and throughput.bytes_per_disk == 900.0
+    path.write_text("{}")
+    with pytest.raises(ValueError, match="results.json"):
+        read_throughput(path)
