@@ -1,0 +1,36 @@
+#!/bin/bash
+# examples/paper.toml (the paper's 0.25-2.5 mm disks, about 228 000 of them) on a Slurm
+# cluster, in as many sittings as the wall-time limit needs. `cavein plan examples/paper.toml`
+# prints its size and cost (about 65 core-hours per simulated second by the cost model).
+#
+#   sbatch examples/cluster/paper.slurm          # from the repository root, once
+#
+# How a sitting ends: ten minutes before the time limit Slurm sends SIGTERM to every rank
+# (--signal). cavein finishes the coupling interval it is in, writes a checkpoint, closes
+# series.h5 and exits with code 5 ("stopped, resumable"); the script then requeues the job,
+# and the next sitting goes on with --resume. An interval of paper.toml takes about
+# 43 000 steps: at 64 ranks well under a minute, so ten minutes is ample. The bed is built
+# in the first sitting and kept in ./beds; its build does not resume yet, so it must fit in
+# one sitting (at most 87 core-hours by the cost model: under 2 h on 64 ranks).
+#SBATCH --job-name=cavein-paper
+#SBATCH --ntasks=64
+#SBATCH --time=24:00:00
+#SBATCH --signal=TERM@600
+#SBATCH --requeue
+#SBATCH --open-mode=append
+#SBATCH --output=cavein-paper.%j.log
+
+set -u
+out=runs/paper
+resume=()
+if [ -f "$out/checkpoint.json" ]; then
+  resume=(--resume)
+fi
+srun cavein run examples/paper.toml --out "$out" --cache beds "${resume[@]}"
+status=$?
+if [ "$status" -eq 5 ]; then
+  echo "stopped at the time limit with a checkpoint; requeued"
+  scontrol requeue "$SLURM_JOB_ID"
+  exit 0
+fi
+exit "$status"
