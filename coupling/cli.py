@@ -1,7 +1,13 @@
-"""The ``cavein`` command line."""
+"""The ``cavein`` command line.
+
+Exit codes: 0 done; 1 a bug (a traceback); 2 a user error (config, paths, the run folder:
+a one-line message); 3 the run stopped itself as unstable; 4 the disk is full (the message
+names the file and the free space); 5 stopped by SIGTERM or SIGINT (``--resume`` continues).
+"""
 from __future__ import annotations
 
 import argparse
+import os
 import pathlib
 import sys
 
@@ -9,10 +15,16 @@ from mpi4py import MPI
 
 import coupling
 from coupling.config.run import load_run_config
-from coupling.config.study import load_study_config
+from coupling.config.study import inline_ring_file, load_study_config, study_config_from_toml
+from coupling.config.tomlio import read_toml_file
 from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
+from coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint
+from coupling.output.atomic import DiskFull, free_bytes, is_disk_full
+from coupling.output.lock import RunLock
+from coupling.output.record import read_record
+from coupling.output.rundir import RunFolder
 from coupling.strata.calibrate_cli import register as register_calibrate
 from coupling.study.run import postprocess, run_study
 from coupling.study.sweep import load_sweep, run_sweep
@@ -32,21 +44,67 @@ def _demo(args: argparse.Namespace) -> int:
     return 0
 
 
+EXIT_USER, EXIT_STOPPED, EXIT_DISK_FULL = 2, 3, 4
+
+
+def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> int:
+    """Run ``work()`` in the run folder ``args.out``: locked, checked against another run and
+    the recorded physics (on --resume), described by config.toml and run.json; the exit
+    status is recorded. Stops by a check, a full disk or a signal become a message and
+    their exit code (on rank 0; every rank returns it)."""
+    comm = MPI.COMM_WORLD
+    folder = RunFolder.open(args.out, config, document=document, config_file=args.config, resume=args.resume,
+                            force=args.force, comm=comm)
+    status = 1
+    try:
+        with last_words(lambda: folder.close(EXIT_INTERRUPTED)):
+            status = _stops_as_codes(args, comm, work)
+        return status
+    except (ValueError, FileNotFoundError):
+        status = EXIT_USER
+        raise
+    except OSError as error:
+        status = EXIT_DISK_FULL if is_disk_full(error) else 1
+        raise
+    finally:
+        try:
+            folder.close(status)
+        except DiskFull:
+            pass  # the full disk is already the message; run.json keeps exit_status null
+
+
+def _stops_as_codes(args: argparse.Namespace, comm, work) -> int:
+    say = (lambda text: print(f"cavein {args.command}: {text}", file=sys.stderr)) if comm.rank == 0 else (
+        lambda text: None)
+    try:
+        return work()
+    except RunStopped as stop:
+        say(f"stopped: {stop}; the outputs up to the last interval are in {args.out}; "
+            f"'cavein report {args.out}' analyses them")
+        return EXIT_STOPPED
+    except RunInterrupted as stop:
+        say(f"{stop}. To continue: {resume_hint(comm.size)}")
+        return EXIT_INTERRUPTED
+    except DiskFull as full:
+        say(f"error: {full}. The outputs up to the last complete write are readable, the last "
+            f"checkpoint in {args.out} is whole; free space and continue with: {resume_hint(comm.size)}")
+        return EXIT_DISK_FULL
+
+
 def _strata(args: argparse.Namespace) -> int:
     # Checked before any LAMMPS work starts, on every rank.
     config = load_run_config(args.config)
     comm = MPI.COMM_WORLD
-    try:
+
+    def work() -> int:
         state = run_leakage(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
                             progress=not args.quiet)
-    except RunStopped as stop:
         if comm.rank == 0:
-            print(f"cavein strata: stopped: {stop}", file=sys.stderr)
-        return 3
-    if comm.rank == 0:
-        print(f"leakage run: {state.interval} intervals, t = {state.time:.4g} s, inrush "
-              f"{state.inrush_mass:.4g} kg/m ({state.inrush_count} disks); outputs in {args.out}")
-    return 0
+            print(f"leakage run: {state.interval} intervals, t = {state.time:.4g} s, inrush "
+                  f"{state.inrush_mass:.4g} kg/m ({state.inrush_count} disks); outputs in {args.out}")
+        return 0
+
+    return _in_run_folder(args, config, read_toml_file(args.config), work)
 
 
 def _run(args: argparse.Namespace) -> int:
@@ -55,21 +113,35 @@ def _run(args: argparse.Namespace) -> int:
     if args.out is None:
         args.out = pathlib.Path("runs") / args.config.stem
     comm = MPI.COMM_WORLD
-    try:
+
+    def work() -> int:
         result = run_study(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
                            progress=not args.quiet)
-    except RunStopped as stop:
-        if comm.rank == 0:
-            print(f"cavein run: stopped: {stop}; the outputs up to the last interval are in {args.out}; "
-                  f"'cavein report {args.config} --out {args.out}' analyses them", file=sys.stderr)
-        return 3
-    if result is not None:
-        _print_study(result)
-    return 0
+        if result is not None:
+            _print_study(result)
+        return 0
+
+    return _in_run_folder(args, config.run, inline_ring_file(config.document, args.config.parent), work)
 
 
 def _report(args: argparse.Namespace) -> int:
-    _print_study(postprocess(load_study_config(args.config), args.out))
+    if args.out is None:
+        # cavein report DIR: the config recorded in DIR/run.json.
+        args.out = args.target
+        record = read_record(args.out) if args.out.is_dir() else None
+        if record is None:
+            what = "is not a folder" if not args.out.is_dir() else "has no run.json (a run made by an older cavein)"
+            raise ValueError(f"{args.out} {what}: give the config as well: "
+                             f"cavein report CONFIG --out {args.out}")
+        try:
+            config = study_config_from_toml(record["config"])
+        except ValueError as error:
+            raise ValueError(f"{args.out / 'run.json'}: the recorded config: {error}") from error
+    else:
+        config = load_study_config(args.target)
+    # The analysis writes into the folder: not while a run writes there.
+    with RunLock(args.out):
+        _print_study(postprocess(config, args.out))
     return 0
 
 
@@ -100,7 +172,10 @@ def _add_leakage_options(parser: argparse.ArgumentParser) -> None:
     """The options every command that runs the leakage stage takes."""
     parser.add_argument("--cache", type=pathlib.Path, default=None,
                         help="folder of reusable consolidated beds (default OUT/beds)")
-    parser.add_argument("--resume", action="store_true", help="continue from the last checkpoint in OUT")
+    parser.add_argument("--resume", action="store_true",
+                        help="continue from the last checkpoint in OUT (physics keys must be unchanged)")
+    parser.add_argument("--force", action="store_true",
+                        help="OUT holds another run: delete its outputs first (OUT/beds is kept)")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -135,9 +210,11 @@ def build_parser() -> argparse.ArgumentParser:
     run.set_defaults(func=_run)
 
     report = commands.add_parser(
-        "report", help="redo key moments, ring and report from the files of a run directory")
-    report.add_argument("config", type=pathlib.Path, help="study config (TOML) of the run")
-    report.add_argument("--out", type=pathlib.Path, required=True, help="the run directory")
+        "report", help="redo key moments, ring and report from the files of a run directory: "
+                       "'cavein report DIR' (the config recorded in DIR) or 'cavein report CONFIG --out DIR'")
+    report.add_argument("target", type=pathlib.Path, metavar="DIR|CONFIG",
+                        help="the run directory, or with --out a study config (TOML) to analyse it with")
+    report.add_argument("--out", type=pathlib.Path, default=None, help="the run directory (with CONFIG)")
     report.set_defaults(func=_report)
 
     sweep = commands.add_parser(
@@ -167,10 +244,26 @@ def main(argv: list[str] | None = None) -> int:
         parser.print_help()
         return 0
     try:
-        return args.func(args)
+        code = args.func(args)
     except (ValueError, FileNotFoundError) as error:
         print(f"cavein {args.command}: error: {error}", file=sys.stderr)
-        return 2
+        code = EXIT_USER
+    except OSError as error:
+        if not is_disk_full(error):
+            raise
+        if not isinstance(error, DiskFull):
+            # A writer that names no file: the file system of the outputs.
+            place = error.filename or getattr(args, "out", None) or pathlib.Path.cwd()
+            error = DiskFull(place, free_bytes(place))
+        print(f"cavein {args.command}: error: {error}", file=sys.stderr)
+        code = EXIT_DISK_FULL
+    if code == EXIT_DISK_FULL and argv is None:
+        # HDF5 cannot close a file it failed to flush and crashes at exit trying again:
+        # the message is out and every file holds what was complete, so leave now.
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    return code
 
 
 if __name__ == "__main__":

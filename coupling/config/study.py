@@ -94,6 +94,22 @@ def _ring_from_toml(table: dict | None, base: pathlib.Path | None) -> RingConfig
         raise ValueError(f"[ring]: {error}") from None
 
 
+def inline_ring_file(document: dict, base: pathlib.Path | None) -> dict:
+    """``document`` with ``[ring] config_file`` replaced by that file's tables (the inline
+    tables still win), so that the document stands alone: the run folder's record."""
+    ring = dict(document.get("ring") or {})
+    name = ring.pop("config_file", None)
+    if not isinstance(name, str):
+        return document
+    path = pathlib.Path(name)
+    if not path.is_absolute() and base is not None:
+        path = base / path
+    inlined = read_toml_file(path, "ring.config_file:")
+    for section, values in ring.items():
+        inlined[section] = {**inlined.get(section, {}), **values}
+    return {**document, "ring": inlined}
+
+
 def study_config_from_toml(document: dict, base: pathlib.Path | None = None) -> StudyConfig:
     """The study described by a parsed TOML document; ``base`` resolves relative file names."""
     run = run_config_from_toml(document)

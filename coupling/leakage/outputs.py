@@ -14,6 +14,7 @@ import importlib.metadata as md
 import json
 import pathlib
 import re
+import threading
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
@@ -56,6 +57,8 @@ class RunOutputs:
     series: TimeSeriesWriter
     snapshots: SnapshotWriter
     vtk_entries: list[tuple[float, str]] = field(default_factory=list)
+    closed: bool = False
+    _closing: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @classmethod
     def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None,
@@ -94,8 +97,17 @@ class RunOutputs:
         write_pvd(self.folder / "vtk" / "cells.pvd", self.vtk_entries)
 
     def close(self) -> None:
-        self.series.close()
-        export_csv(self.folder / "series.h5", self.folder / "series.csv")
+        """Close ``series.h5`` and write ``series.csv``; once (a second stop signal may call it
+        from the signal watcher while the loop's ``finally`` does too)."""
+        with self._closing:
+            if self.closed:
+                return
+            self.closed = True
+            try:
+                self.series.close()
+            finally:
+                # Also when closing failed (a full disk): the rows on disk are complete.
+                export_csv(self.folder / "series.h5", self.folder / "series.csv")
 
 
 def _vtk_entries(folder: pathlib.Path) -> list[tuple[float, str]]:

@@ -30,7 +30,8 @@ from coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, se
 from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
 from coupling.leakage.monitor import layer_settlement, load_layers, pick_layers, save_layers
 from coupling.leakage.outputs import RunOutputs
-from coupling.output.atomic import write_json_atomic
+from coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_once
+from coupling.output.atomic import commit_file, restart_failed, write_json_atomic
 from coupling.strata.bed import build_bed
 from coupling.strata.sectors import sector_loads
 
@@ -92,6 +93,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     engine = open_engine(config.engine, config=config, setup=setup, bed=bed, out=out, start_file=start_file,
                          resume=resume, opened=state.opened, comm=comm, **(engine_options or {}))
     outputs = None
+    # From here SIGTERM and SIGINT stop the run cleanly (coupling.leakage.signals).
+    signals = StopSignals(comm, announce=rank == 0).install()
     try:
         # The layers are picked once, on the bed at rest; a resumed run goes on measuring
         # from the same disks and the elevations they were last seen at.
@@ -100,6 +103,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None,
                                      resume_interval=state.interval if resume else None)
+        size = 1 if comm is None else comm.size
+        signals.on_second = lambda name: stopped_at_once(name, outputs, out, size)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)
@@ -158,13 +163,16 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             counts = _record(outputs, state, engine, loads, settlement,
                              (porosity, flow.opening_flow_rate if rank == 0 and state.opened else 0.0),
                              _extrados(config, setup, state, solid, pressure))
-            if state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
+            stopping = signals.stop_now()  # collective: every rank stops after the same interval
+            if stopping or state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
                 _checkpoint(engine, out, state, rank, comm, layers)
             if rank == 0:
                 bar.update()
                 rate = bar.format_dict.get("rate") or 0.0
                 bar.set_postfix(t=f"{state.time:.3f}s", steps_s=f"{rate * steps:.3g}",
                                 inrush=f"{state.inrush_mass:.3g}kg/m", bonds_broken=counts["broken"])
+            if stopping and state.interval < total:
+                raise RunInterrupted(signals.signal_name(), state.interval, state.time, checkpointed=True)
         if rank == 0:
             bar.close()
         return state
@@ -174,6 +182,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                              f"was unstable; outputs in {out} hold every interval before") from error
         raise
     finally:
+        signals.uninstall()
         if outputs is not None:
             outputs.close()
         engine.close()
@@ -262,16 +271,26 @@ def _snapshot(engine, outputs, state, porosity, conductivity, flow) -> None:
 def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm, layers) -> None:
     """A restart named by its interval, then the coupling state that points at it.
 
-    The state file is replaced last, so a kill at any moment leaves a state file whose
+    Each file is written under a temporary name, synced and renamed, and the state file is
+    replaced last: a kill or a full disk at any byte leaves the previous state file, whose
     restart exists and matches it; older restarts are removed only after that.
     """
     name = f"checkpoint.{state.interval}.restart"
     layers_name = f"checkpoint.{state.interval}.layers.npz"
-    engine.checkpoint(out / name)
+    # The engine writes the restart itself (LAMMPS's write_restart, on rank 0).
+    partial = out / f".{name}.partial"
+    try:
+        engine.checkpoint(partial)
+    except Exception as error:
+        if rank == 0:
+            raise restart_failed(out / name, partial, error) from error
+        raise
     if rank == 0:
+        commit_file(partial, out / name)
         save_layers(layers, out / layers_name)
         write_json_atomic(out / STATE, dict(asdict(state), restart=name, layers=layers_name, engine=engine.name))
-        for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz")]:
+        for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz"),
+                    *out.glob(".checkpoint.*.partial")]:
             if old.name not in (name, layers_name):
                 old.unlink()
     if comm is not None:

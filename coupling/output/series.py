@@ -27,7 +27,7 @@ from typing import Any, Iterable, Mapping
 import h5py
 import numpy as np
 
-from coupling.output.atomic import atomic_path, check_name, decode_attr, encode_metadata
+from coupling.output.atomic import atomic_path, check_name, decode_attr, disk_full_names, encode_metadata
 
 FORMAT = "cavein time series"
 FORMAT_VERSION = 1
@@ -173,19 +173,21 @@ class TimeSeriesWriter:
         # Check every value before touching the file, so a bad row leaves no partial row.
         checked = {name: column.row(values[name]) for name, column in self.columns.items()}
         n = self.rows + 1
-        for name, dataset in self._datasets.items():
-            dataset.resize(n, axis=0)
-            dataset[n - 1] = checked[name]
-        # Row first, count second, each flushed: a reader trusting row_count never sees a
-        # row that is not completely on its way to disk.
-        self._file.flush()
-        self._row_count[()] = n
-        self._file.flush()
+        with disk_full_names(self.path):
+            for name, dataset in self._datasets.items():
+                dataset.resize(n, axis=0)
+                dataset[n - 1] = checked[name]
+            # Row first, count second, each flushed: a reader trusting row_count never sees a
+            # row that is not completely on its way to disk.
+            self._file.flush()
+            self._row_count[()] = n
+            self._file.flush()
         self.rows = n
 
     def close(self) -> None:
         if self._file.id.valid:
-            self._file.close()
+            with disk_full_names(self.path):
+                self._file.close()
 
     def __enter__(self) -> "TimeSeriesWriter":
         return self

@@ -18,6 +18,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from coupling.leakage.moments import KeyMoment  # noqa: E402
+from coupling.output.atomic import disk_full_names  # noqa: E402
 
 DPI = 150
 MM = 1e3  # m -> mm for the axes
@@ -67,8 +68,10 @@ def save(drawing: Drawing, out_dir: pathlib.Path) -> Figure:
     fig.suptitle(textwrap.fill(f"Fig. {number}. {drawing.title}", width), fontsize=12, fontweight="bold")
     png = out_dir / f"fig{number:02d}_{drawing.slug}.png"
     vector = png.with_suffix(".svg")
-    fig.savefig(png, dpi=DPI)
-    fig.savefig(vector)
+    with disk_full_names(png):
+        fig.savefig(png, dpi=DPI)
+    with disk_full_names(vector):
+        fig.savefig(vector)
     plt.close(fig)
     return Figure(number=number, title=drawing.title, png=png, vector=vector)
 
