@@ -103,8 +103,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None,
                                      resume_interval=state.interval if resume else None)
-        size = 1 if comm is None else comm.size
-        signals.on_second = lambda name: stopped_at_once(name, outputs, out, size)
+        if rank == 0:
+            signals.on_second = lambda name: stopped_at_once(name, outputs, out, 1 if comm is None else comm.size)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)
@@ -182,10 +182,12 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                              f"was unstable; outputs in {out} hold every interval before") from error
         raise
     finally:
-        signals.uninstall()
-        if outputs is not None:
-            outputs.close()
-        engine.close()
+        try:
+            if outputs is not None:
+                outputs.close()
+            engine.close()
+        finally:
+            signals.uninstall()  # last: a second signal while closing still stops at once
 
 
 def hydrostatic_pressure(config: RunConfig, setup) -> np.ndarray:

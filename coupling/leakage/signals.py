@@ -26,12 +26,14 @@ import shlex
 import signal
 import sys
 import threading
+import time
 from typing import Callable, Iterator
 
 #: Exit code of a run stopped by SIGTERM or SIGINT (documented in the README).
 EXIT_INTERRUPTED = 5
 
 SIGNALS = (signal.SIGTERM, signal.SIGINT)
+_RANK0_GRACE_S = 10.0
 
 # What else must happen before a second signal ends the process (the run folder's record
 # and lock, registered by the command line with :func:`last_words`).
@@ -55,7 +57,7 @@ class RunInterrupted(RuntimeError):
         self.signal_name, self.interval, self.time_s, self.checkpointed = signal_name, interval, time_s, checkpointed
         where = (f"checkpoint written at interval {interval}" if checkpointed
                  else f"resume point: the last checkpoint before interval {interval}")
-        super().__init__(f"{signal_name} received: stopped after interval {interval} (t = {time_s:.4g} s); "
+        super().__init__(f"stopped by {signal_name} after interval {interval} (t = {time_s:.4g} s); "
                          f"series.h5 closed, series.csv written, {where}")
 
 
@@ -127,8 +129,13 @@ class StopSignals:
                 print(f"\ncavein: {name} received: stopping at the end of this coupling interval "
                       f"(checkpoint, series closed); send it again to stop at once", file=sys.stderr, flush=True)
             return
+        if self.comm is not None and self.comm.rank != 0:
+            # Rank 0 writes the files: give it time for its last words; once it has left,
+            # mpiexec ends this rank (and if rank 0 was not signalled, leaving ends it).
+            time.sleep(_RANK0_GRACE_S)
+            os._exit(EXIT_INTERRUPTED)
         try:
-            for action in [self.on_second and (lambda: self.on_second(name)), *reversed(_LAST_WORDS)]:
+            for action in [*reversed(_LAST_WORDS), self.on_second and (lambda: self.on_second(name))]:
                 try:
                     if action is not None:
                         action()
@@ -137,8 +144,7 @@ class StopSignals:
         finally:
             sys.stderr.flush()
             sys.stdout.flush()
-            # At once: the main thread may be inside LAMMPS; every rank gets the signal
-            # from mpiexec and leaves, and mpiexec ends a rank that was not signalled.
+            # At once: the main thread may be inside LAMMPS, which Python cannot stop.
             os._exit(EXIT_INTERRUPTED)
 
     @property
@@ -155,7 +161,7 @@ class StopSignals:
         return bool(self.comm.allreduce(local, op=MPI.MAX))
 
     def signal_name(self) -> str:
-        return self.received[0] if self.received else "a signal on another rank"
+        return self.received[0] if self.received else "a signal to another rank"
 
 
 def resume_hint(ranks: int = 1, fresh: bool = False) -> str:
