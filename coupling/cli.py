@@ -20,6 +20,7 @@ from coupling.config.tomlio import read_toml_file
 from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
+from coupling.leakage import signals as stop_signals
 from coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint
 from coupling.output.atomic import DiskFull, free_bytes, is_disk_full
 from coupling.output.lock import RunLock
@@ -240,6 +241,9 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    if argv is None:
+        # From the command line a second SIGTERM/SIGINT ends the process at once.
+        stop_signals.HARD_STOP = True
     if not getattr(args, "func", None):
         parser.print_help()
         return 0

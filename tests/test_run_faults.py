@@ -14,6 +14,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 
 import h5py
@@ -23,6 +24,7 @@ import pytest
 from coupling.config.run import load_run_config
 from coupling.engines.lammps import LammpsEngine
 from coupling.leakage.run import run_leakage
+from coupling.leakage.signals import RunInterrupted
 from coupling.output.atomic import DiskFull, atomic_path
 from coupling.output.series import read_time_series
 from coupling.strata.bed import build_bed
@@ -270,3 +272,44 @@ def test_sigterm_under_mpi_stops_every_rank_after_the_same_interval(tiny, bed_ca
     state = checkpoint_is_whole(out)
     assert closed_rows(out) == csv_rows(out) == state["interval"] + 1
     assert sessions(out)[-1]["ranks"] == 2 and sessions(out)[-1]["exit_status"] == 5
+
+
+def _signal_self_when(series: pathlib.Path, rows: int, signals: list) -> threading.Thread:
+    """Send this process ``signals`` (0.05 s apart) once ``series`` has ``rows`` rows."""
+    def send():
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline:
+            try:
+                if read_time_series(series).rows >= rows:
+                    break
+            except (OSError, ValueError, KeyError):
+                pass
+            time.sleep(0.1)
+        for number in signals:
+            os.kill(os.getpid(), number)
+            time.sleep(0.05)
+    thread = threading.Thread(target=send, daemon=True)
+    thread.start()
+    return thread
+
+
+def test_from_python_one_signal_stops_with_a_checkpoint_two_raise_keyboard_interrupt(
+        tiny, bed_cache, checkpointed, tmp_path):
+    out = tmp_path / "run"
+    shutil.copytree(checkpointed, out)
+    sender = _signal_self_when(out / "series.h5", 4, [signal.SIGTERM])
+    with pytest.raises(RunInterrupted) as stop:
+        run_leakage(tiny, out, cache=bed_cache, progress=False, resume=True)
+    sender.join()
+    assert stop.value.signal_name == "SIGTERM" and stop.value.checkpointed
+    assert checkpoint_is_whole(out)["interval"] == stop.value.interval
+    assert closed_rows(out) == csv_rows(out) == stop.value.interval + 1
+    # Twice: a KeyboardInterrupt (not the end of the process: a notebook's kernel lives on),
+    # the files closed on the way out, the handlers as they were before the run.
+    before = signal.getsignal(signal.SIGINT)
+    sender = _signal_self_when(out / "series.h5", stop.value.interval + 2, [signal.SIGINT, signal.SIGINT])
+    with pytest.raises(KeyboardInterrupt):
+        run_leakage(tiny, out, cache=bed_cache, progress=False, resume=True)
+    sender.join()
+    assert closed_rows(out) == csv_rows(out) >= stop.value.interval + 2
+    assert signal.getsignal(signal.SIGINT) is before

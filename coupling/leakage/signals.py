@@ -3,10 +3,12 @@
 A batch scheduler ends a job at its walltime with SIGTERM (and SIGKILL some time later), a
 user with Ctrl-C. The first signal asks the run to stop at the end of the current coupling
 interval: the loop finishes it, writes a checkpoint, closes ``series.h5`` and writes
-``series.csv``, and :class:`RunInterrupted` carries the news to the command line. A second
-signal stops at once: ``series.h5`` is closed and ``series.csv`` written from the rows so
-far, and the process exits with :data:`EXIT_INTERRUPTED`; the last regular checkpoint is
-the one to resume from.
+``series.csv``, and :class:`RunInterrupted` carries the news to the command line. From the
+command line (:data:`HARD_STOP`) a second signal stops at once: ``series.h5`` is closed and
+``series.csv`` written from the rows so far, and the process exits with
+:data:`EXIT_INTERRUPTED`; the last regular checkpoint is the one to resume from. Called from
+Python (a notebook), the second signal raises KeyboardInterrupt at the end of the interval
+instead, without a new checkpoint.
 
 An interval is one LAMMPS ``run`` call, which Python cannot interrupt (its handlers run
 only between Python operations). So a watcher thread reads the signals from Python's
@@ -34,6 +36,11 @@ EXIT_INTERRUPTED = 5
 
 SIGNALS = (signal.SIGTERM, signal.SIGINT)
 _RANK0_GRACE_S = 10.0
+
+#: Whether a second signal ends the process (the command line sets it). In a notebook or
+#: another program the second signal raises KeyboardInterrupt from the run instead, at the
+#: end of the interval, without a new checkpoint; the outputs are closed as it passes.
+HARD_STOP = False
 
 # What else must happen before a second signal ends the process (the run folder's record
 # and lock, registered by the command line with :func:`last_words`).
@@ -129,6 +136,8 @@ class StopSignals:
                 print(f"\ncavein: {name} received: stopping at the end of this coupling interval "
                       f"(checkpoint, series closed); send it again to stop at once", file=sys.stderr, flush=True)
             return
+        if not HARD_STOP:
+            return  # stop_now raises KeyboardInterrupt
         if self.comm is not None and self.comm.rank != 0:
             # Rank 0 writes the files: give it time for its last words; once it has left,
             # mpiexec ends this rank (and if rank 0 was not signalled, leaving ends it).
@@ -152,13 +161,16 @@ class StopSignals:
         return bool(self.received)
 
     def stop_now(self) -> bool:
-        """True on every rank if any rank was signalled (collective: call it on all ranks)."""
-        local = 1 if self.received else 0
-        if self.comm is None or self.comm.size == 1:
-            return bool(local)
-        from mpi4py import MPI
+        """True on every rank if any rank was signalled (collective: call it on all ranks);
+        KeyboardInterrupt on every rank if one was signalled twice and :data:`HARD_STOP` is off."""
+        local = min(len(self.received), 2)
+        if self.comm is not None and self.comm.size > 1:
+            from mpi4py import MPI
 
-        return bool(self.comm.allreduce(local, op=MPI.MAX))
+            local = self.comm.allreduce(local, op=MPI.MAX)
+        if local == 2:
+            raise KeyboardInterrupt(f"{self.signal_name()} twice: stopped without a checkpoint")
+        return bool(local)
 
     def signal_name(self) -> str:
         return self.received[0] if self.received else "a signal to another rank"
