@@ -18,6 +18,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure as MatplotlibFigure
 
 from coupling.leakage.moments import KeyMoment
+from coupling.output.atomic import disk_full_names
 
 DPI = 150
 MM = 1e3  # m -> mm for the axes
@@ -80,8 +81,10 @@ def save(drawing: Drawing, out_dir: pathlib.Path) -> Figure:
     fig.suptitle(textwrap.fill(f"Fig. {number}. {drawing.title}", width), fontsize=12, fontweight="bold")
     png = out_dir / f"fig{number:02d}_{drawing.slug}.png"
     vector = png.with_suffix(".svg")
-    fig.savefig(png, dpi=DPI)
-    fig.savefig(vector)
+    with disk_full_names(png):
+        fig.savefig(png, dpi=DPI)
+    with disk_full_names(vector):
+        fig.savefig(vector)
     return Figure(number=number, title=drawing.title, png=png, vector=vector)
 
 
