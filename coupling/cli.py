@@ -159,6 +159,18 @@ def _sweep(args: argparse.Namespace) -> int:
     return 0
 
 
+def _plan(args: argparse.Namespace) -> int:
+    from coupling.config.run import load_run_config
+    from coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput
+
+    config = load_run_config(args.config)
+    throughput = read_throughput(args.bench) if args.bench else MEASURED
+    if args.ranks is not None and args.ranks < 1:
+        raise ValueError(f"--ranks = {args.ranks} is out of range: must be a whole number >= 1")
+    print(format_plan(plan_run(config, throughput), ranks=args.ranks))
+    return 0
+
+
 def _print_study(result) -> None:
     for m in result.moments:
         print(f"moment {m.number} ({m.kind.replace('_', ' ')}): t = {m.time_s:.3f} s, crown load "
@@ -232,6 +244,15 @@ def build_parser() -> argparse.ArgumentParser:
     strata.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
     _add_leakage_options(strata)
     strata.set_defaults(func=_strata)
+
+    plan = commands.add_parser(
+        "plan", help="size and cost of a run before it starts: disks, steps, cells, memory, "
+                     "core-hours per simulated second, a rank count (no DEM work)")
+    plan.add_argument("config", type=pathlib.Path, help="run or study config (TOML)")
+    plan.add_argument("--ranks", type=int, default=None, help="rank count for the wall time (default: suggested)")
+    plan.add_argument("--bench", type=pathlib.Path, default=None,
+                      help="a bench/run results.json whose measured throughput to use")
+    plan.set_defaults(func=_plan)
 
     register_calibrate(commands)
 

@@ -44,3 +44,13 @@ def test_reads_a_bench_result(tmp_path):
     path.write_text("{}")
     with pytest.raises(ValueError, match="results.json"):
         read_throughput(path)
+
+
+def test_plan_command_prints_the_plan_and_checks_its_options(capsys):
+    from coupling.cli import main
+
+    assert main(["plan", str(EXAMPLES / "model_test.toml"), "--ranks", "2"]) == 0
+    out = capsys.readouterr().out
+    assert "pressure cells        160 x 132" in out and "wall time on 2" in out
+    assert main(["plan", str(EXAMPLES / "model_test.toml"), "--ranks", "0"]) == 2
+    assert "--ranks" in capsys.readouterr().err
