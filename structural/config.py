@@ -203,8 +203,10 @@ class Soil:
     ``u = p (1 + nu_s) R / E_s`` under a uniform pressure ``p`` (Timoshenko
     and Goodier, Theory of Elasticity, 3rd ed. 1970, the thick-walled
     cylinder). It is the stiffness of the uniform (n = 0) mode; for the
-    ovalisation mode Muir Wood (1975, Geotechnique 25(1):115-127) derives a
-    mode-dependent coefficient of the same order (Zhang et al. 2014, Soils and
+    ovalisation mode (a p cos 2 theta pressure, full slip) the Airy solution of
+    the same plane gives ``u_r = p R (1 + nu_s)(5 - 6 nu_s) / (3 E_s)``, i.e.
+    0.94 k at nu_s = 0.3; Muir Wood (1975, Geotechnique 25(1):115-127) derives
+    mode-dependent coefficients of the same order (Zhang et al. 2014, Soils and
     Foundations 54(2):225-232, discuss how k depends on the deformation mode).
     The default ``young_modulus`` 1.5 MPa is the middle of the model soil's
     0.5-3 MPa; it gives 18.6 MPa/m on the 62 mm ring.
