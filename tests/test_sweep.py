@@ -40,7 +40,7 @@ def test_two_cases_run_and_differ_as_set(tmp_path, bed_cache):
 
 @pytest.mark.parametrize("cases, message", [
     ('[[case]]\nname = "x"\nset = { "coupling.soill" = "A" }\n', "case 'x': unknown key 'coupling.soill'"),
-    ('[[case]]\nname = "y"\nset = { "strata.tunnel.crown_depth_mm" = -5 }\n', "case 'y': tunnel.crown_depth"),
+    ('[[case]]\nname = "y"\nset = { "strata.tunnel.crown_depth_mm" = -5 }\n', "case 'y': strata.tunnel.crown_depth_mm = -5 is out of range: must be > 0 mm"),
     ('[[case]]\nname = "a b"\n', "unique folder name"),
     ('[[case]]\nname = "z"\nsett = {}\n', "case 'z'"),
     ('', "no [[case]]"),

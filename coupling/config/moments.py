@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from coupling.config.tomlio import key, read_section, toml_name
+from coupling.config.tomlio import Allowed, above, at_least, check_keys, key, read_section, whole
 
 
 @dataclass(frozen=True)
@@ -27,40 +27,25 @@ class MomentSettings:
     >>> MomentSettings(smoothing_s=-1.0)
     Traceback (most recent call last):
     ...
-    ValueError: moments.smoothing_s = -1.0 is out of range: must be >= 0 s
+    ValueError: moments.smoothing_s = -1 is out of range: must be >= 0 s (0: none)
     """
 
     SECTION: ClassVar[str] = "moments"
 
-    smoothing_s: float = key("smoothing_s", default=0.05)
-    prominence_kpa: float | None = key("prominence_kpa", default=None)
-    impacts: int = key("impacts", None, default=3)
-    times_s: tuple[float, ...] | None = key("times_s", None, default=None)
+    smoothing_s: float = key("smoothing_s", allowed=at_least(0, "0: none"), default=0.05)
+    prominence_kpa: float | None = key("prominence_kpa", allowed=above(0, "left out: from the noise"), default=None)
+    impacts: int = key("impacts", None, whole(0, 50), default=3)
+    times_s: tuple[float, ...] | None = key("times_s", None, Allowed(low=0, sequence=True, note="replace the detection"),
+                                            default=None)
 
     def __post_init__(self) -> None:
-        _check(self, "smoothing_s", is_number(self.smoothing_s) and self.smoothing_s >= 0, ">= 0 s")
-        if self.prominence_kpa is not None:
-            _check(self, "prominence_kpa", is_number(self.prominence_kpa) and self.prominence_kpa > 0,
-                   "> 0 kPa (or left out)")
-        _check(self, "impacts",
-               isinstance(self.impacts, int) and not isinstance(self.impacts, bool) and 0 <= self.impacts <= 50,
-               "a whole number in [0, 50]")
+        check_keys(self)
         if self.times_s is not None:
-            times = self.times_s
-            ok = (isinstance(times, (tuple, list)) and len(times) > 0 and all(is_number(t) and t >= 0 for t in times)
-                  and all(b > a for a, b in zip(times, times[1:])))
-            _check(self, "times_s", ok, "a non-empty list of times >= 0 s in increasing order")
-            object.__setattr__(self, "times_s", tuple(float(t) for t in times))
+            object.__setattr__(self, "times_s", tuple(float(t) for t in self.times_s))
 
 
 def is_number(value) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
-def _check(settings, field: str, ok: bool, allowed: str) -> None:
-    if not ok:
-        raise ValueError(f"{toml_name(type(settings), field)} = {getattr(settings, field)!r} is out of range: "
-                         f"must be {allowed}")
 
 
 def moment_settings_from_toml(table: dict | None) -> MomentSettings:

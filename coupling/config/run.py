@@ -19,7 +19,8 @@ from typing import ClassVar
 
 from coupling.config.strata import STRATA_SECTIONS, Contacts, Domain, StrataConfig, strata_from_toml
 from coupling.config.timestep import critical_timestep, stable_timestep
-from coupling.config.tomlio import key, read_section, read_toml_file, reject_unknown_sections, toml_layout, toml_name
+from coupling.config.tomlio import (Allowed, above, at_least, check_keys, key, one_of, read_section, read_toml_file,
+                                    refuse, reject_unknown_sections, setting, toml_layout, toml_name, whole, within)
 from coupling.flow.permeability import SOILS
 from coupling.geometry.grid import CellGrid
 
@@ -73,71 +74,51 @@ class CouplingSettings:
 
     SECTION: ClassVar[str] = "coupling"
 
-    interval: float = key("interval_s", default=0.01)
-    duration: float = key("duration_s", default=1.0)
-    cell: float = key("cell_mm", 1e-3, default=0.02)
-    pressure_cell: float | None = key("pressure_cell_mm", 1e-3, default=None)
-    soil: str = key("soil", None, default="B")
-    water_table: float | None = key("water_table_mm", 1e-3, default=None)
-    snapshot_every: int = key("snapshot_every", None, default=10)
-    checkpoint_every: int = key("checkpoint_every", None, default=10)
-    flow_method: str = key("flow_method", None, default="direct")
-    timestep: float | None = key("timestep_s", default=None)
-    max_speed: float = key("max_speed_m_s", default=20.0)
-    engine: str = key("engine", None, default="lammps")
-    liggghts_cohesion: float = key("liggghts_cohesion_J_m3", default=0.0)
-    damping_mode: str = key("damping_mode", None, default="local")
-    damping: float | None = key("damping", default=None)
-    contact_damping: float | None = key("contact_damping", default=None)
-    drag_law: str = key("drag_law", None, default="paper")
+    interval: float = key("interval_s", allowed=above(0), default=0.01)
+    duration: float = key("duration_s", allowed=above(0), default=1.0)
+    cell: float = key("cell_mm", 1e-3, above(0), default=0.02)
+    pressure_cell: float | None = key("pressure_cell_mm", 1e-3, above(0, "a whole fraction of cell_mm"), default=None)
+    soil: str = key("soil", None, one_of(*sorted(SOILS), note="Table 1"), default="B")
+    water_table: float | None = key("water_table_mm", 1e-3, Allowed(note="elevation, at or above the strata top"),
+                                    default=None)
+    snapshot_every: int = key("snapshot_every", None, whole(1, note="intervals"), default=10)
+    checkpoint_every: int = key("checkpoint_every", None, whole(1, note="intervals"), default=10)
+    flow_method: str = key("flow_method", None, one_of("direct", "amg"), default="direct")
+    timestep: float | None = key("timestep_s", allowed=above(0, "left out: a fifth of sqrt(m_min/k)"), default=None)
+    max_speed: float = key("max_speed_m_s", allowed=above(0), default=20.0)
+    engine: str = key("engine", None, one_of(*ENGINES), default="lammps")
+    liggghts_cohesion: float = key("liggghts_cohesion_J_m3", allowed=at_least(0, "engine liggghts only"), default=0.0)
+    damping_mode: str = key("damping_mode", None, one_of(*DAMPING_MODES), default="local")
+    damping: float | None = key("damping", allowed=within(0, 1, "[)", "damping_mode local; left out: the bed's"),
+                                default=None)
+    contact_damping: float | None = key("contact_damping", allowed=within(0, 1, "()", "damping_mode viscous only"),
+                                        default=None)
+    drag_law: str = key("drag_law", None, one_of(*DRAG_LAWS), default="paper")
 
     def __post_init__(self) -> None:
-        checks = [
-            ("interval", self.interval > 0, "> 0 s"),
-            ("duration", self.duration > 0, "> 0 s"),
-            ("cell", self.cell > 0, "> 0 mm"),
-            ("pressure_cell", self.pressure_cell is None or 0 < self.pressure_cell <= self.cell,
-             f"> 0 mm and at most {toml_name(CouplingSettings, 'cell')} = {self.cell * 1e3:g} mm"),
-            ("pressure_cell", self.pressure_cell is None or not self.pressure_cell > 0
+        check_keys(self)
+        cell = setting(self, "cell")
+        rules = [
+            ("pressure_cell", self.pressure_cell is None or self.pressure_cell <= self.cell * (1 + 1e-9),
+             f"at most {cell} mm"),
+            ("pressure_cell", self.pressure_cell is None
              or abs(self.cell / self.pressure_cell - round(self.cell / self.pressure_cell)) < 1e-6,
-             f"a whole fraction of {toml_name(CouplingSettings, 'cell')} = {self.cell * 1e3:g} mm "
-             f"(e.g. {self.cell * 1e3 / 2:g}, {self.cell * 1e3 / 4:g} mm)"),
-            ("soil", self.soil in SOILS, f"one of {', '.join(sorted(SOILS))}"),
-            ("snapshot_every", isinstance(self.snapshot_every, int) and self.snapshot_every >= 1,
-             "a whole number >= 1"),
-            ("checkpoint_every", isinstance(self.checkpoint_every, int) and self.checkpoint_every >= 1,
-             "a whole number >= 1"),
-            ("flow_method", self.flow_method in ("direct", "amg"), "'direct' or 'amg'"),
-            ("max_speed", self.max_speed > 0, "> 0 m/s"),
-            ("engine", self.engine in ENGINES, " or ".join(repr(e) for e in ENGINES)),
-            ("liggghts_cohesion",
-             isinstance(self.liggghts_cohesion, (int, float)) and self.liggghts_cohesion >= 0, ">= 0 J/m^3"),
+             f"a whole fraction of {cell} mm (e.g. {self.cell * 1e3 / 2:g}, {self.cell * 1e3 / 4:g} mm)"),
             ("liggghts_cohesion", self.liggghts_cohesion == 0 or self.engine == "liggghts",
              f"0 unless {toml_name(CouplingSettings, 'engine')} = 'liggghts' (the LAMMPS engine's cohesion "
              "is its bonds)"),
-            ("damping_mode", self.damping_mode in DAMPING_MODES, " or ".join(repr(m) for m in DAMPING_MODES)),
-            ("damping",
-             self.damping is None or (isinstance(self.damping, (int, float)) and 0 <= self.damping < 1),
-             f"in [0, 1) (PFC local damping; leave it out to keep {toml_name(Contacts, 'damping')})"),
             ("damping", self.damping is None or self.damping_mode == "local",
              f"left out unless {toml_name(CouplingSettings, 'damping_mode')} = 'local' (the "
              f"{self.damping_mode!r} mode has no local damping)"),
-            ("contact_damping",
-             self.contact_damping is None or (isinstance(self.contact_damping, (int, float))
-                                              and 0 < self.contact_damping < 1),
-             "in (0, 1) (the contact dashpot as a fraction of critical damping)"),
             ("contact_damping", (self.contact_damping is None) == (self.damping_mode != "viscous"),
              f"given if and only if {toml_name(CouplingSettings, 'damping_mode')} = 'viscous'"),
             ("damping_mode", self.damping_mode != "viscous" or self.engine == "lammps",
              f"'local' or 'none' with {toml_name(CouplingSettings, 'engine')} = {self.engine!r} (the "
              "contact dashpot is set up for the LAMMPS engine only)"),
-            ("timestep", self.timestep is None or self.timestep > 0, "> 0 s"),
-            ("drag_law", self.drag_law in DRAG_LAWS, " or ".join(repr(law) for law in DRAG_LAWS)),
         ]
-        for name, ok, allowed in checks:
+        for name, ok, allowed in rules:
             if not ok:
-                raise ValueError(f"{toml_name(CouplingSettings, name)} = {getattr(self, name)!r} is out of "
-                                 f"range: must be {allowed}")
+                refuse(self, name, allowed)
 
     @property
     def refine(self) -> int:
@@ -169,7 +150,7 @@ class RunConfig:
             # The LIGGGHTS engine splits a disk's area over at most 2 x 2 cells.
             raise ValueError(
                 f"{name('pressure_cell')} = {pressure_cell * 1e3:g} mm is smaller than the largest disk "
-                f"(particles.d_max_mm = {d_max * 1e3:g}): with engine 'liggghts' a pressure cell must be "
+                f"(strata.particles.d_max_mm = {d_max * 1e3:g}): with engine 'liggghts' a pressure cell must be "
                 "at least d_max")
         box = self.strata.domain
         top = CellGrid.covering(0.0, box.width, 0.0, box.height, self.coupling.cell)

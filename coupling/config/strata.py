@@ -13,7 +13,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import ClassVar
 
-from coupling.config.tomlio import key, read_section, reject_unknown_sections
+from coupling.config.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections,
+                                    setting, switch, whole, within)
 from coupling.geometry.tunnel import TunnelGeometry, opening_arc
 
 BED_RECIPE = 3
@@ -27,6 +28,7 @@ MM = 1e-3
 
 
 def _require(condition: bool, name: str, value, allowed: str) -> None:
+    # For what no single key states (the tunnel's fit in the box).
     if not condition:
         raise ValueError(f"{name} = {value!r} is out of range: must be {allowed}")
 
@@ -37,12 +39,11 @@ class Domain:
 
     SECTION: ClassVar[str] = "strata.domain"
 
-    width: float = key("width_mm", MM, default=0.8)
-    height: float = key("height_mm", MM, default=0.66)
+    width: float = key("width_mm", MM, above(0), default=0.8)
+    height: float = key("height_mm", MM, above(0), default=0.66)
 
     def __post_init__(self) -> None:
-        _require(self.width > 0, "domain.width", self.width, "> 0 m")
-        _require(self.height > 0, "domain.height", self.height, "> 0 m")
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -52,13 +53,13 @@ class Tunnel:
 
     SECTION: ClassVar[str] = "strata.tunnel"
 
-    diameter: float = key("diameter_mm", MM, default=0.124)
-    crown_depth: float = key("crown_depth_mm", MM, default=0.4)
-    centre_x: float | None = key("centre_x_mm", MM, default=None)
+    diameter: float = key("diameter_mm", MM, above(0), default=0.124)
+    crown_depth: float = key("crown_depth_mm", MM, above(0), default=0.4)
+    centre_x: float | None = key("centre_x_mm", MM, above(0, "from the box's left side; left out: the middle"),
+                                 default=None)
 
     def __post_init__(self) -> None:
-        _require(self.diameter > 0, "tunnel.diameter", self.diameter, "> 0 m")
-        _require(self.crown_depth > 0, "tunnel.crown_depth", self.crown_depth, "> 0 m")
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -68,14 +69,12 @@ class Opening:
 
     SECTION: ClassVar[str] = "strata.opening"
 
-    centre_deg: float = key("centre_deg", default=285.0)
-    arc_length: float = key("arc_length_mm", MM, default=0.05)
-    open_time: float = key("open_time_s", default=0.0)
+    centre_deg: float = key("centre_deg", allowed=within(0, 360, "[)", "from the crown, clockwise"), default=285.0)
+    arc_length: float = key("arc_length_mm", MM, above(0), default=0.05)
+    open_time: float = key("open_time_s", allowed=at_least(0), default=0.0)
 
     def __post_init__(self) -> None:
-        _require(0.0 <= self.centre_deg < 360.0, "opening.centre_deg", self.centre_deg, "in [0, 360) degrees")
-        _require(self.arc_length > 0, "opening.arc_length", self.arc_length, "> 0 m")
-        _require(self.open_time >= 0, "opening.open_time", self.open_time, ">= 0 s")
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -85,20 +84,17 @@ class Particles:
 
     SECTION: ClassVar[str] = "strata.particles"
 
-    d_min: float = key("d_min_mm", MM, default=0.0025)
-    d_max: float = key("d_max_mm", MM, default=0.005)
-    density: float = key("density_kg_m3", default=2700.0)
-    target_porosity: float = key("target_porosity", default=0.2)
-    seed: int = key("seed", None, default=1)
-    allow_small_res: bool = key("allow_small_res", None, default=False)
+    d_min: float = key("d_min_mm", MM, above(0), default=0.0025)
+    d_max: float = key("d_max_mm", MM, above(0, "and > d_min_mm"), default=0.005)
+    density: float = key("density_kg_m3", allowed=above(0), default=2700.0)
+    target_porosity: float = key("target_porosity", allowed=within(0.05, 0.5, note="2D area porosity"), default=0.2)
+    seed: int = key("seed", None, whole(0), default=1)
+    allow_small_res: bool = key("allow_small_res", None, switch("run although RES < 10"), default=False)
 
     def __post_init__(self) -> None:
-        _require(self.d_min > 0, "particles.d_min", self.d_min, "> 0 m")
-        _require(self.d_max > self.d_min, "particles.d_max", self.d_max, f"> d_min = {self.d_min} m")
-        _require(self.density > 0, "particles.density", self.density, "> 0 kg/m^3")
-        _require(0.05 <= self.target_porosity <= 0.5, "particles.target_porosity", self.target_porosity,
-                 "in [0.05, 0.5] (2D area porosity)")
-        _require(isinstance(self.seed, int) and self.seed >= 0, "particles.seed", self.seed, "a whole number >= 0")
+        check_keys(self)
+        if not self.d_max > self.d_min:
+            refuse(self, "d_max", f"> {setting(self, 'd_min')} mm")
 
 
 @dataclass(frozen=True)
@@ -114,27 +110,20 @@ class Contacts:
 
     SECTION: ClassVar[str] = "strata.contacts"
 
-    kn: float = key("kn_N_per_m", default=1e8)
-    ks: float = key("ks_N_per_m", default=5e7)
-    friction: float = key("friction", default=0.8)
-    wall_kn: float = key("wall_kn_N_per_m", default=1e8)
-    wall_ks: float = key("wall_ks_N_per_m", default=1e8)
-    wall_friction: float = key("wall_friction", default=0.6)
-    damping: float = key("damping", default=0.7)
-    rolling_friction: float = key("rolling_friction", default=0.0)
+    kn: float = key("kn_N_per_m", allowed=above(0), default=1e8)
+    ks: float = key("ks_N_per_m", allowed=above(0), default=5e7)
+    friction: float = key("friction", allowed=at_least(0), default=0.8)
+    wall_kn: float = key("wall_kn_N_per_m", allowed=above(0), default=1e8)
+    wall_ks: float = key("wall_ks_N_per_m", allowed=above(0), default=1e8)
+    wall_friction: float = key("wall_friction", allowed=at_least(0), default=0.6)
+    damping: float = key("damping", allowed=within(0, 1, "[)", "PFC local damping"), default=0.7)
+    # The capped moment is the normal force shifted mu_r Rbar off the line of centres;
+    # mu_r <= 1 keeps that point inside the smaller disk (Rbar < min(ri, rj)).
+    rolling_friction: float = key("rolling_friction", allowed=within(0, 1, note="0: no rolling resistance"),
+                                  default=0.0)
 
     def __post_init__(self) -> None:
-        for name in ("kn", "ks", "wall_kn", "wall_ks"):
-            value = getattr(self, name)
-            _require(value > 0, f"contacts.{name}", value, "> 0 N/m")
-        for name in ("friction", "wall_friction"):
-            value = getattr(self, name)
-            _require(value >= 0, f"contacts.{name}", value, ">= 0")
-        _require(0 <= self.damping < 1, "contacts.damping", self.damping, "in [0, 1)")
-        # The capped moment is the normal force shifted mu_r Rbar off the line of centres;
-        # mu_r <= 1 keeps that point inside the smaller disk (Rbar < min(ri, rj)).
-        _require(0 <= self.rolling_friction <= 1, "contacts.rolling_friction", self.rolling_friction,
-                 "in [0, 1] (0: no rolling resistance)")
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -150,24 +139,21 @@ class Bonds:
 
     SECTION: ClassVar[str] = "strata.bonds"
 
-    enabled: bool = key("enabled", None, default=True)
-    tensile_strength: float = key("tensile_strength_N", default=36.0)
-    shear_strength: float = key("shear_strength_N", default=36.0)
-    gap_tolerance: float = key("gap_tolerance", default=0.1)
-    tensile_stress: float | None = key("tensile_strength_Pa", default=None)
-    shear_stress: float | None = key("shear_strength_Pa", default=None)
+    enabled: bool = key("enabled", None, switch(), default=True)
+    tensile_strength: float = key("tensile_strength_N", allowed=at_least(0), default=36.0)
+    shear_strength: float = key("shear_strength_N", allowed=at_least(0), default=36.0)
+    gap_tolerance: float = key("gap_tolerance", allowed=within(0, 1, note="fraction of the smaller radius"),
+                               default=0.1)
+    tensile_stress: float | None = key("tensile_strength_Pa", allowed=at_least(0, "with shear_strength_Pa"),
+                                       default=None)
+    shear_stress: float | None = key("shear_strength_Pa", allowed=at_least(0, "with tensile_strength_Pa"),
+                                     default=None)
 
     def __post_init__(self) -> None:
-        _require(self.tensile_strength >= 0, "bonds.tensile_strength", self.tensile_strength, ">= 0 N")
-        _require(self.shear_strength >= 0, "bonds.shear_strength", self.shear_strength, ">= 0 N")
+        check_keys(self)
         if (self.tensile_stress is None) != (self.shear_stress is None):
-            raise ValueError("bonds.tensile_strength_Pa and bonds.shear_strength_Pa go together: "
+            raise ValueError("strata.bonds.tensile_strength_Pa and strata.bonds.shear_strength_Pa go together: "
                              "give both (strengths as stresses) or neither (strengths as forces, _N)")
-        if self.by_stress:
-            _require(self.tensile_stress >= 0, "bonds.tensile_strength_Pa", self.tensile_stress, ">= 0 Pa")
-            _require(self.shear_stress >= 0, "bonds.shear_strength_Pa", self.shear_stress, ">= 0 Pa")
-        _require(0 <= self.gap_tolerance <= 1, "bonds.gap_tolerance", self.gap_tolerance,
-                 "in [0, 1] (fraction of the smaller radius)")
 
     @property
     def by_stress(self) -> bool:
@@ -199,20 +185,23 @@ class StrataConfig:
         margin = 2 * d_max
         fits = (ring.cx - ring.radius >= margin and ring.cx + ring.radius <= box.width - margin
                 and ring.cy - ring.radius >= margin)
-        _require(fits, "tunnel", f"centre ({ring.cx:.4g}, {ring.cy:.4g}) m, radius {ring.radius:.4g} m",
-                 f"inside the {box.width} x {box.height} m box with {margin:.4g} m (2 d_max) to spare "
-                 "at the sides and bottom; check tunnel.diameter, tunnel.crown_depth, tunnel.centre_x")
+        _require(fits, "strata.tunnel", f"centre ({ring.cx / MM:.4g}, {ring.cy / MM:.4g}) mm, radius "
+                 f"{ring.radius / MM:.4g} mm",
+                 f"inside the {box.width / MM:g} x {box.height / MM:g} mm box with {margin / MM:.4g} mm (2 d_max) "
+                 "to spare at the sides and bottom; check strata.tunnel.diameter_mm, strata.tunnel.crown_depth_mm, "
+                 "strata.tunnel.centre_x_mm")
         circumference = 2 * math.pi * ring.radius
-        _require(self.opening.arc_length < 0.5 * circumference, "opening.arc_length", self.opening.arc_length,
-                 f"< half the ring's circumference ({0.5 * circumference:.4g} m)")
-        _require(self.opening.arc_length > d_max, "opening.arc_length", self.opening.arc_length,
-                 f"> d_max = {d_max} m, or no disk can pass the opening")
+        if not self.opening.arc_length < 0.5 * circumference:
+            refuse(self.opening, "arc_length", f"< half the ring's circumference ({0.5 * circumference / MM:.4g} mm)")
+        if not self.opening.arc_length > d_max:
+            refuse(self.opening, "arc_length", f"> {setting(self.particles, 'd_max')} mm, or no disk can pass "
+                   "the opening")
         res = self.res
         if res < RES_MINIMUM and not self.particles.allow_small_res:
             raise ValueError(
                 f"particle-size check RES = (L/d_min)/(1 + d_max/d_min) = {res:.3g} with L the tunnel "
-                f"diameter is below {RES_MINIMUM:g}: use smaller disks (particles.d_min, particles.d_max) "
-                "or set particles.allow_small_res = true to run anyway")
+                f"diameter is below {RES_MINIMUM:g}: use smaller disks (strata.particles.d_min_mm, "
+                "strata.particles.d_max_mm) or set strata.particles.allow_small_res = true to run anyway")
 
     @property
     def tunnel_geometry(self) -> TunnelGeometry:

@@ -29,7 +29,7 @@ from typing import Any, ClassVar
 
 from coupling.config.moments import MomentSettings, moment_settings_from_toml
 from coupling.config.run import RunConfig, run_config_from_toml
-from coupling.config.tomlio import key, key_table, read_section, read_toml_file, toml_name
+from coupling.config.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole
 from structural.config import RingConfig
 from structural.tomlconfig import parse_config
 
@@ -46,19 +46,13 @@ class ReportSettings:
 
     SECTION: ClassVar[str] = "report"
 
-    animation: bool = key("animation", None, default=True)
-    end_of_run: bool = key("end_of_run", None, default=True)
-    ring_history: bool = key("ring_history", None, default=False)
-    history_stride: int = key("history_stride", None, default=5)
+    animation: bool = key("animation", None, switch(), default=True)
+    end_of_run: bool = key("end_of_run", None, switch(), default=True)
+    ring_history: bool = key("ring_history", None, switch(), default=False)
+    history_stride: int = key("history_stride", None, whole(1, note="coupling intervals"), default=5)
 
     def __post_init__(self) -> None:
-        for name in ("animation", "end_of_run", "ring_history"):
-            if not isinstance(getattr(self, name), bool):
-                raise ValueError(f"{toml_name(ReportSettings, name)} = {getattr(self, name)!r} must be true or false")
-        if not (isinstance(self.history_stride, int) and not isinstance(self.history_stride, bool)
-                and self.history_stride >= 1):
-            raise ValueError(f"{toml_name(ReportSettings, 'history_stride')} = {self.history_stride!r} is out of "
-                             "range: must be a whole number >= 1 (coupling intervals)")
+        check_keys(self)
 
 
 @dataclass(frozen=True)
