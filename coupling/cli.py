@@ -1,12 +1,18 @@
 """The ``cavein`` command line.
 
-Exit codes: 0 done; 1 a bug (a traceback); 2 a user error (config, paths, the run folder:
-a one-line message); 3 the run stopped itself as unstable; 4 the disk is full (the message
-names the file and the free space); 5 stopped by SIGTERM or SIGINT (``--resume`` continues).
+Exit codes: 0 done; 1 a bug (a traceback); 2 a user error (config, paths, the run folder,
+a damaged input file, no command: a one-line message); 3 the run stopped itself as unstable
+(``sweep``: a case failed, the others ran); 4 the disk is full (the message names the file
+and the free space); 5 stopped by SIGTERM or SIGINT (``--resume`` continues).
+
+Every command that writes files takes ``--out DIR`` (default ``runs/<name of its input
+file>``; ``demo``: ``runs/demo``) and ``--quiet`` (no progress bar, no per-moment lines; errors
+and the closing line still print).
 """
 from __future__ import annotations
 
 import argparse
+import errno
 import os
 import pathlib
 import sys
@@ -17,6 +23,7 @@ import coupling
 from coupling.config.run import load_run_config
 from coupling.config.study import inline_ring_file, load_study_config, study_config_from_toml
 from coupling.config.tomlio import read_toml_file
+from coupling.study.plan import refuse_unsized
 from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
@@ -29,7 +36,7 @@ from coupling.output.rundir import RunFolder
 from coupling.report import ring_figures
 from coupling.strata.calibrate_cli import register as register_calibrate
 from coupling.study.run import postprocess, run_study
-from coupling.study.sweep import load_sweep, run_sweep
+from coupling.study.sweep import failed_cases, load_sweep, run_sweep
 from structural.cli import register as register_ring
 
 
@@ -93,9 +100,17 @@ def _stops_as_codes(args: argparse.Namespace, comm, work) -> int:
         return EXIT_DISK_FULL
 
 
+def _default_out(args: argparse.Namespace, source: pathlib.Path) -> None:
+    if args.out is None:
+        args.out = pathlib.Path("runs") / pathlib.Path(source).stem
+
+
 def _strata(args: argparse.Namespace) -> int:
     # Checked before any LAMMPS work starts, on every rank.
     config = load_run_config(args.config)
+    document = read_toml_file(args.config)
+    refuse_unsized(document, config, args.config)
+    _default_out(args, args.config)
     comm = MPI.COMM_WORLD
 
     def work() -> int:
@@ -106,21 +121,21 @@ def _strata(args: argparse.Namespace) -> int:
                   f"{state.inrush_mass:.4g} kg/m ({state.inrush_count} disks); outputs in {args.out}")
         return 0
 
-    return _in_run_folder(args, config, read_toml_file(args.config), work)
+    return _in_run_folder(args, config, document, work)
 
 
 def _run(args: argparse.Namespace) -> int:
     # Every section (strata, coupling, moments, ring, report) is checked before LAMMPS starts.
     config = load_study_config(args.config)
-    if args.out is None:
-        args.out = pathlib.Path("runs") / args.config.stem
+    refuse_unsized(config.document, config.run, args.config)
+    _default_out(args, args.config)
     comm = MPI.COMM_WORLD
 
     def work() -> int:
         result = run_study(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
                            progress=not args.quiet)
         if result is not None:
-            _print_study(result)
+            _print_study(result, args.quiet)
         return 0
 
     return _in_run_folder(args, config.run, inline_ring_file(config.document, args.config.parent), work)
@@ -141,21 +156,56 @@ def _report(args: argparse.Namespace) -> int:
             raise ValueError(f"{args.out / 'run.json'}: the recorded config: {error}") from error
     else:
         config = load_study_config(args.target)
+        if not args.out.is_dir():
+            raise ValueError(f"--out {args.out} is not a folder: give the run directory to analyse")
+    if not (args.out / "series.h5").is_file():
+        raise ValueError(f"{args.out} holds no series.h5: not a run directory (or the run wrote nothing yet)")
     # The analysis writes into the folder: not while a run writes there.
     with RunLock(args.out):
-        _print_study(postprocess(config, args.out))
+        _print_study(postprocess(config, args.out), args.quiet)
     return 0
 
 
 def _sweep(args: argparse.Namespace) -> int:
     sweep = load_sweep(args.sweep)  # every case checked before the first one runs
-    rows = run_sweep(sweep, args.out, comm=MPI.COMM_WORLD, progress=not args.quiet)
-    for row in rows or []:
+    for case in sweep.cases:
+        refuse_unsized(case.config.document, case.config.run, f"{args.sweep}: case {case.name!r}")
+    _default_out(args, args.sweep)
+    comm = MPI.COMM_WORLD
+    rows = run_sweep(sweep, args.out, comm=comm, progress=not args.quiet, only=args.case)
+    if rows is None:
+        return 0
+    for row in rows:
         print(f"{row['name']}: inrush {row['inrush_final_kg_per_m']:.4g} kg/m, impacts {row['impacts_kpa']} kPa, "
               f"largest convergence {row['largest_convergence_prototype_mm']} mm (prototype), "
               f"collapse moment {row['collapse_moment']}")
-    if rows is not None:
-        print(f"sweep: {args.out / 'sweep.json'}, {args.out / 'sweep.png'}")
+    failed = failed_cases(args.out)
+    for row in failed:
+        print(f"cavein sweep: case {row['name']} failed: {row['error']}", file=sys.stderr)
+    print(f"sweep: {args.out / 'sweep.json'}, {args.out / 'sweep.png'}"
+          + (f"; {len(failed)} case(s) failed (listed in sweep.json, 'failed')" if failed else ""))
+    return EXIT_STOPPED if failed else 0
+
+
+def _config(args: argparse.Namespace) -> int:
+    from coupling.config.moments import MomentSettings
+    from coupling.config.run import CouplingSettings
+    from coupling.config.strata import STRATA_SECTIONS
+    from coupling.config.study import ReportSettings, StudyConfig
+    from coupling.config.tomlio import describe_keys
+
+    study = load_study_config(args.config) if args.config is not None else StudyConfig()
+    parts = [(cls, getattr(study.run.strata, cls.SECTION.removeprefix("strata."))) for cls in STRATA_SECTIONS]
+    parts += [(CouplingSettings, study.run.coupling), (MomentSettings, study.moments), (ReportSettings, study.report)]
+    rows = [row for cls, instance in parts for row in describe_keys(cls, instance)]
+    header = {"key": "key", "value": "value" if args.config is not None else "value (defaults)", "unit": "unit",
+              "default": "default", "allowed": "allowed"}
+    widths = {name: max(len(header[name]), *(len(row[name]) for row in rows)) for name in ("key", "value", "unit",
+                                                                                        "default")}
+    for row in [header] + rows:
+        print("  ".join(row[name].ljust(widths[name]) for name in widths) + "  " + row["allowed"])
+    print(f"{len(rows)} keys; [ring.*]: the ring's keys (structural.tomlconfig), checked when read"
+          + (f"; {args.config} is valid" if args.config is not None else ""))
     return 0
 
 
@@ -171,8 +221,8 @@ def _plan(args: argparse.Namespace) -> int:
     return 0
 
 
-def _print_study(result) -> None:
-    for m in result.moments:
+def _print_study(result, quiet: bool = False) -> None:
+    for m in (result.moments if not quiet else ()):
         print(f"moment {m.number} ({m.kind.replace('_', ' ')}): t = {m.time_s:.3f} s, crown load "
               f"{m.crown_pressure_kpa:.2f} kPa")
     if result.ring is not None:
@@ -190,7 +240,16 @@ def _add_leakage_options(parser: argparse.ArgumentParser) -> None:
                         help="continue from the last checkpoint in OUT (physics keys must be unchanged)")
     parser.add_argument("--force", action="store_true",
                         help="OUT holds another run: delete its outputs first (OUT/beds is kept)")
-    parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_quiet(parser)
+
+
+def _add_out(parser: argparse.ArgumentParser, what: str, default: str = "runs/<name of the input file>") -> None:
+    parser.add_argument("--out", type=pathlib.Path, default=None, help=f"{what} (default {default})")
+
+
+def _add_quiet(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true",
+                        help="no progress bar, no intermediate lines (errors and the closing line still print)")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -211,15 +270,14 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/demo"),
                       help="output folder (default runs/demo)")
     demo.add_argument("--disks", type=int, default=900, help="number of disks (default 900, >= 50)")
-    demo.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_quiet(demo)
     demo.set_defaults(func=_demo)
 
     run = commands.add_parser(
         "run", help="the whole study: bed, coupled leakage run, key moments, ring, report "
                     "(serial, or under mpiexec -n N)")
     run.add_argument("config", type=pathlib.Path, help="study config (TOML), e.g. examples/quick.toml")
-    run.add_argument("--out", type=pathlib.Path, default=None,
-                     help="output folder, the run directory (default runs/<config name>)")
+    _add_out(run, "output folder, the run directory")
     _add_leakage_options(run)
     run.set_defaults(func=_run)
 
@@ -228,20 +286,24 @@ def build_parser() -> argparse.ArgumentParser:
                        "'cavein report DIR' (the config recorded in DIR) or 'cavein report CONFIG --out DIR'")
     report.add_argument("target", type=pathlib.Path, metavar="DIR|CONFIG",
                         help="the run directory, or with --out a study config (TOML) to analyse it with")
-    report.add_argument("--out", type=pathlib.Path, default=None, help="the run directory (with CONFIG)")
+    report.add_argument("--out", type=pathlib.Path, default=None,
+                        help="the run directory, with CONFIG (default: DIR, the folder given)")
+    _add_quiet(report)
     report.set_defaults(func=_report)
 
     sweep = commands.add_parser(
         "sweep", help="a parameter study: one 'cavein run' per case of a sweep file, and a comparison figure")
     sweep.add_argument("sweep", type=pathlib.Path, help="sweep file (TOML), e.g. examples/sweep.toml")
-    sweep.add_argument("--out", type=pathlib.Path, required=True, help="output folder (one sub-folder a case)")
-    sweep.add_argument("--quiet", action="store_true", help="no progress bar")
+    _add_out(sweep, "output folder (one sub-folder a case)", "runs/<name of the sweep file>")
+    sweep.add_argument("--case", action="append", metavar="NAME", default=None,
+                       help="run only this case (repeat for more); finished cases are skipped in any case")
+    _add_quiet(sweep)
     sweep.set_defaults(func=_sweep)
 
     strata = commands.add_parser(
         "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")
     strata.add_argument("config", type=pathlib.Path, help="run config (TOML)")
-    strata.add_argument("--out", type=pathlib.Path, required=True, help="output folder")
+    _add_out(strata, "output folder, the run directory")
     _add_leakage_options(strata)
     strata.set_defaults(func=_strata)
 
@@ -253,6 +315,13 @@ def build_parser() -> argparse.ArgumentParser:
     plan.add_argument("--bench", type=pathlib.Path, default=None,
                       help="a bench/run results.json whose measured throughput to use")
     plan.set_defaults(func=_plan)
+
+    config = commands.add_parser(
+        "config", help="every config key with its unit, default and allowed range (and, given FILE, "
+                       "its value there, after checking FILE)")
+    config.add_argument("config", type=pathlib.Path, nargs="?", default=None, metavar="FILE",
+                        help="run or study config (TOML) to check and show")
+    config.set_defaults(func=_config)
 
     register_calibrate(commands)
 
@@ -267,8 +336,8 @@ def main(argv: list[str] | None = None) -> int:
         # From the command line a second SIGTERM/SIGINT ends the process at once.
         stop_signals.HARD_STOP = True
     if not getattr(args, "func", None):
-        parser.print_help()
-        return 0
+        parser.print_help(sys.stderr)
+        return EXIT_USER
     try:
         code = args.func(args)
     except (ValueError, FileNotFoundError) as error:
@@ -276,7 +345,10 @@ def main(argv: list[str] | None = None) -> int:
         code = EXIT_USER
     except OSError as error:
         if not is_disk_full(error):
-            raise
+            if not _user_caused(error):
+                raise
+            print(f"cavein {args.command}: error: {_os_message(error)}", file=sys.stderr)
+            return EXIT_USER
         if not isinstance(error, DiskFull):
             # A writer that names no file: the file system of the outputs.
             place = error.filename or getattr(args, "out", None) or pathlib.Path.cwd()
@@ -290,6 +362,20 @@ def main(argv: list[str] | None = None) -> int:
         sys.stderr.flush()
         os._exit(code)
     return code
+
+
+#: Operating-system errors a user causes (a path, a permission, a read-only folder): a message, not a traceback.
+_USER_ERRNOS = {errno.ENOENT, errno.EACCES, errno.EPERM, errno.EROFS, errno.EISDIR, errno.ENOTDIR, errno.EEXIST,
+                errno.ENAMETOOLONG, errno.ELOOP}
+
+
+def _user_caused(error: OSError) -> bool:
+    return error.errno in _USER_ERRNOS
+
+
+def _os_message(error: OSError) -> str:
+    where = error.filename if error.filename is not None else "?"
+    return f"{error.strerror or error}: {where}"
 
 
 if __name__ == "__main__":

@@ -11,12 +11,13 @@ Examples
 >>> parser = argparse.ArgumentParser(prog="cavein")
 >>> register(parser.add_subparsers(dest="command"))
 >>> args = parser.parse_args(["ring", "loads.csv", "--out", "out"])
->>> args.func.__name__, args.config
-('run', None)
+>>> args.func.__name__, args.config, args.quiet
+('run', None, False)
 """
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from pathlib import Path
 
@@ -30,16 +31,19 @@ from structural.tomlconfig import read_config
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``cavein ring``: 0 on success, 2 on bad input."""
+    if args.out is None:
+        args.out = Path("runs") / Path(args.loads).stem
     try:
         config = read_config(args.config) if args.config else RingConfig()
         table = LoadTable.read_csv(args.loads)
         model = RingModel(config)
+        _writable_folder(Path(args.out))  # before the analysis, not after it
     except (ValueError, OSError) as exc:
-        print(f"cavein ring: {exc}", file=sys.stderr)
+        print(f"cavein ring: error: {_os_message(exc)}", file=sys.stderr)
         return 2
     result = analyse(config, table, model)
     paths = write_ring_outputs(result, config, args.out, config_file=args.config, loads_file=args.loads)
-    for m in result.moments:
+    for m in (result.moments if not args.quiet else ()):
         state = f"collapsed, {m.collapse_criterion}" if m.collapsed and m.analysed else (
             "collapsed" if m.collapsed else "stands")
         print(f"moment {m.moment}: convergence {m.convergence_mm:.4f} mm "
@@ -57,6 +61,25 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
+def _writable_folder(folder: Path) -> None:
+    """Make ``folder`` and check that a file can be written there; an OSError names it."""
+    if folder.exists() and not folder.is_dir():
+        raise ValueError(f"--out {folder} is a file, not a folder")
+    folder.mkdir(parents=True, exist_ok=True)
+    probe = folder / f".cavein-write-test-{os.getpid()}"
+    try:
+        probe.write_bytes(b"")
+    finally:
+        probe.unlink(missing_ok=True)
+
+
+def _os_message(exc: Exception) -> str:
+    # An OSError's own text repeats errno; the reason and the path are what the user needs.
+    if isinstance(exc, OSError) and exc.filename is not None:
+        return f"{exc.strerror or exc}: {exc.filename}"
+    return str(exc)
+
+
 def register(subparsers, figures=None) -> None:
     """Add the ``ring`` subcommand to an argparse subparsers object.
 
@@ -69,6 +92,8 @@ def register(subparsers, figures=None) -> None:
     p.add_argument("loads", help="CSV with columns moment,angle_deg,pressure_kPa (12 angles a moment); "
                    "optional water_kPa (pore pressure on the extrados) and bedding (0 soil gone, 1 present)")
     p.add_argument("--config", help="ring TOML (defaults: the paper's 1:50 gypsum ring)")
-    p.add_argument("--out", required=True, help="output folder for ring.json, nodes.csv"
-                   + (" and figures 14-16" if figures is not None else ""))
+    p.add_argument("--out", type=Path, default=None, help="output folder for ring.json, nodes.csv"
+                   + (" and figures 14-16" if figures is not None else "") + " (default runs/<LOADS name>)")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress bar, no intermediate lines (errors and the closing line still print)")
     p.set_defaults(func=run, draw_figures=figures)

@@ -108,6 +108,19 @@ def sector_of(sector_values, angle_deg) -> np.ndarray:
     return np.asarray(sector_values, dtype=float)[k]
 
 
+def _cell(path: Path, line: int, row: dict, column: str, kind=float):
+    """The number in ``column`` of a CSV row, or a ValueError naming the file, line and column."""
+    text = row.get(column)
+    try:
+        value = kind(text)
+    except (TypeError, ValueError):
+        what = "a whole number" if kind is int else "a number"
+        raise ValueError(f"{path}, line {line}: {column} = {text!r} is not {what}") from None
+    if not np.isfinite(value):
+        raise ValueError(f"{path}, line {line}: {column} = {text!r} is not a finite number")
+    return value
+
+
 @dataclass(frozen=True)
 class LoadTable:
     """Load states in the order they act on the ring."""
@@ -119,17 +132,23 @@ class LoadTable:
         """Read ``moment,angle_deg,pressure_kPa`` rows (12 angles a moment), with the optional
         columns ``water_kPa`` (pore pressure on the extrados) and ``bedding`` (0 to 1)."""
         path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"{path}: is a directory, not a load table (CSV)")
         with path.open(newline="") as fh:
-            reader = csv.DictReader(row for row in fh if not row.lstrip().startswith("#"))
+            # Comment lines are blanked, not dropped, so that the reader's line numbers are the file's.
+            reader = csv.DictReader("\n" if row.lstrip().startswith("#") else row for row in fh)
             need = {"moment", "angle_deg", "pressure_kPa"}
             if reader.fieldnames is None or not need <= set(reader.fieldnames):
                 raise ValueError(f"{path}: load table needs columns moment,angle_deg,pressure_kPa "
                                  f"(optional: {','.join(OPTIONAL_COLUMNS)}), got {reader.fieldnames}")
             water = "water_kPa" in reader.fieldnames
             bedding = "bedding" in reader.fieldnames
-            rows = [(int(r["moment"]), float(r["angle_deg"]), float(r["pressure_kPa"]),
-                     float(r["water_kPa"]) if water else 0.0, float(r["bedding"]) if bedding else 1.0)
-                    for r in reader]
+            rows = []
+            for r in reader:
+                rows.append((_cell(path, reader.line_num, r, "moment", int), _cell(path, reader.line_num, r, "angle_deg"),
+                             _cell(path, reader.line_num, r, "pressure_kPa"),
+                             _cell(path, reader.line_num, r, "water_kPa") if water else 0.0,
+                             _cell(path, reader.line_num, r, "bedding") if bedding else 1.0))
         return cls.from_rows(rows, source=str(path))
 
     @classmethod
@@ -144,6 +163,10 @@ class LoadTable:
             key = float(np.mod(a, 360.0))
             if key in moments[m]:
                 raise ValueError(f"{source}: moment {m} gives angle_deg {a} twice")
+            if not p >= 0:
+                # Earth pressure on the extrados pushes: a pull would need soil bonded to the lining.
+                raise ValueError(f"{source}: moment {m}, angle_deg {a}: pressure_kPa = {p:g} is out of range: "
+                                 "must be >= 0 kPa (earth pressure pushes on the ring; the soil holds no tension)")
             moments[m][key] = (p, w, b)
         if not moments:
             raise ValueError(f"{source}: no load rows")

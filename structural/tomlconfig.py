@@ -154,8 +154,14 @@ def parse_config(data: dict) -> RingConfig:
 
 def read_config(path) -> RingConfig:
     """Read and validate a ring TOML file."""
-    with Path(path).open("rb") as fh:
-        data = tomllib.load(fh)
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a ring config (TOML)")
+    with path.open("rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ValueError(f"{path}: not valid TOML: {exc}") from None
     try:
         return parse_config(data)
     except ValueError as exc:

@@ -232,7 +232,7 @@ def check_keys(instance) -> None:
         shown = in_key_unit(value, item.metadata[FACTOR])
         if not allowed.admits(shown):
             must = allowed.describe(key_unit(item.metadata[TOML]))
-            if item.default is None:
+            if item.default is None and "left out" not in must:
                 must += ", or left out"
             refuse(instance, item.name, must)
 
@@ -344,7 +344,7 @@ def describe_keys(cls, instance=None) -> list[dict[str, str]]:
         default = item.default if item.default is not dataclasses.MISSING else item.default_factory()
         unit = key_unit(toml)
         text = allowed.describe(unit) if allowed is not None else "any"
-        if default is None:
+        if default is None and "left out" not in text:
             text += ", or left out"
         row = {"key": f"{cls.SECTION}.{toml}", "unit": unit or "-",
                "default": "(left out)" if default is None else value_text(in_key_unit(default, factor)),

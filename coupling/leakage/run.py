@@ -15,6 +15,7 @@ Units: SI throughout (m, s, kg, N, Pa), loads per metre of tunnel.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import pathlib
@@ -56,6 +57,30 @@ class CouplingState:
     annulus_at_rest: list[float] | None = None
 
 
+def read_checkpoint(out: pathlib.Path) -> dict:
+    """The coupling state of ``out/checkpoint.json``, checked: a missing, damaged or
+    incomplete file, or a restart it names that is gone, is a ValueError (FileNotFoundError)
+    naming the file."""
+    path = pathlib.Path(out) / STATE
+    if not path.is_file():
+        raise FileNotFoundError(f"--resume: no checkpoint in {out} ({STATE} missing)")
+    try:
+        saved = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as error:
+        raise ValueError(f"--resume: {path} is damaged (not JSON: {error})") from None
+    known = {f.name for f in dataclasses.fields(CouplingState)} | {"restart", "engine", "layers"}
+    need = {"restart", "interval", "time", "rows"}
+    if not isinstance(saved, dict) or need - set(saved) or set(saved) - known:
+        got = sorted(saved) if isinstance(saved, dict) else type(saved).__name__
+        raise ValueError(f"--resume: {path} is damaged: it needs the keys {sorted(need)} (and may hold "
+                         f"{sorted(known - need)}), got {got}")
+    for name in ("restart", "layers"):
+        if saved.get(name) is not None and not (pathlib.Path(out) / str(saved[name])).is_file():
+            raise FileNotFoundError(f"--resume: {path} names {saved[name]}, which is not in {out}: the "
+                                    "checkpoint cannot be resumed (start afresh with --force)")
+    return saved
+
+
 def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
                 comm=None, resume: bool = False, progress: bool = True, stop_after: int | None = None,
                 engine_options: dict | None = None):
@@ -72,6 +97,8 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         (out / "dumps").mkdir(parents=True, exist_ok=True)
     if comm is not None:
         comm.Barrier()
+    # The checkpoint is read before the bed is built: a damaged one is refused at once.
+    saved = read_checkpoint(out) if resume else None
     bed = build_bed(config.strata, cache or out / "beds", comm)
     setup = flow_setup(config, bed.porosity)
 
@@ -79,9 +106,6 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     start_file = bed.at_rest
     saved_layers = None
     if resume:
-        if not (out / STATE).is_file():
-            raise FileNotFoundError(f"--resume: no checkpoint in {out} ({STATE} missing)")
-        saved = json.loads((out / STATE).read_text())
         start_file = out / saved.pop("restart")
         saved_engine = saved.pop("engine", "lammps")
         saved_layers = saved.pop("layers", None)

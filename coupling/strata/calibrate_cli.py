@@ -10,7 +10,7 @@ Examples
 >>> register(parser.add_subparsers(dest="command"))
 >>> args = parser.parse_args(["calibrate", "soil_B.toml", "--stresses-kpa", "2", "5", "10"])
 >>> args.func.__name__, args.stresses_kpa, str(args.out), args.packings
-('run', [2.0, 5.0, 10.0], 'runs/calibration', 1)
+('run', [2.0, 5.0, 10.0], 'None', 1)
 """
 from __future__ import annotations
 
@@ -68,6 +68,8 @@ def summary(calibration: Calibration) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``cavein calibrate``: 0 on success, 2 on bad input."""
+    if args.out is None:
+        args.out = pathlib.Path("runs") / pathlib.Path(args.config).stem
     try:
         config = read_strata(pathlib.Path(args.config))
         stresses = [1e3 * s for s in args.stresses_kpa]
@@ -79,7 +81,8 @@ def run(args: argparse.Namespace) -> int:
         return 2
     calibration = calibrate(config, pathlib.Path(args.out), stresses, settings, workers=args.workers)
     path = write_json(pathlib.Path(args.out) / "calibration.json", calibration.as_dict())
-    print(summary(calibration))
+    if not args.quiet:
+        print(summary(calibration))
     print(f"wrote {path}")
     return 0
 
@@ -89,8 +92,10 @@ def register(subparsers) -> None:
     p = subparsers.add_parser("calibrate", help="DEM biaxial tests of the bonded soil, fitted to Mohr-Coulomb c and phi",
                               description=__doc__.splitlines()[0])
     p.add_argument("config", help="TOML with [strata.particles], [strata.contacts], [strata.bonds] tables")
-    p.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/calibration"),
-                   help="output folder for calibration.json and the test logs (default runs/calibration)")
+    p.add_argument("--out", type=pathlib.Path, default=None,
+                   help="output folder for calibration.json and the test logs (default runs/<name of the input file>)")
+    p.add_argument("--quiet", action="store_true",
+                   help="no progress bar, no intermediate lines (errors and the closing line still print)")
     p.add_argument("--stresses-kpa", type=float, nargs="+", default=[s / 1e3 for s in DEFAULT_STRESSES],
                    help="confining stresses in kPa, three or more (default 2 5 10)")
     p.add_argument("--workers", type=int, default=min(len(DEFAULT_STRESSES), os.cpu_count() or 1),

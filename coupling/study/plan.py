@@ -136,3 +136,35 @@ def format_plan(plan: RunPlan, ranks: int | None = None) -> str:
         f"per core, from {plan.throughput.source}",
     ]
     return "\n".join(lines)
+
+
+#: The tables that set a model's size; a config that sets none of their keys would run the
+#: built-in defaults (the paper's box) without having asked for them.
+SIZE_TABLES = ("domain", "particles")
+
+
+def refuse_unsized(document: dict, config: RunConfig, source) -> None:
+    """Refuse a config that sets no key of ``[strata.domain]`` or ``[strata.particles]``: it
+    would run the built-in model (the paper's 800 x 660 mm box) for hours without having
+    asked for it. The message names the defaults and what they cost (:func:`plan_run`).
+
+    Examples
+    --------
+    >>> refuse_unsized({"strata": {"domain": {"width_mm": 800}}}, RunConfig(), "a.toml")
+    >>> refuse_unsized({"coupling": {"duration_s": 0.1}}, RunConfig(), "a.toml")
+    Traceback (most recent call last):
+    ...
+    ValueError: a.toml sets no key of [strata.domain] or [strata.particles]: ...
+    """
+    strata = document.get("strata") or {}
+    if any(strata.get(table) for table in SIZE_TABLES):
+        return
+    plan = plan_run(config)
+    box, particles = config.strata.domain, config.strata.particles
+    raise ValueError(
+        f"{source} sets no key of [strata.domain] or [strata.particles]: it would run the built-in "
+        f"defaults, the paper's {box.width * 1e3:g} x {box.height * 1e3:g} mm box of "
+        f"{particles.d_min * 1e3:g}-{particles.d_max * 1e3:g} mm disks ({plan.disks:,} disks, "
+        f"{plan.core_hours_leakage:,.1f} core-hours for {plan.simulated_s:g} s of leakage run and at most "
+        f"{plan.core_hours_bed_max:,.1f} core-hours of bed build; 'cavein plan' gives the details). Write the "
+        "model's size to run it (e.g. [strata.domain] width_mm = 800), or start from examples/quick.toml")

@@ -12,8 +12,10 @@ TOML keys written as dotted paths (the keys and units of the study config)::
 Every case's config is built and checked before the first case runs, so a typo in the last
 case fails at once. Cases run one after another into ``DIR/<name>/`` and share one bed cache
 (``DIR/beds``): cases that differ only in the water, the opening or the bonds reuse the
-consolidated packing. ``DIR/sweep.json`` holds each case's headline numbers and
-``DIR/sweep.png|svg`` compares them.
+consolidated packing. ``DIR/sweep.json`` holds each finished case's headline numbers
+(``cases``) and each failed case's reason (``failed``); ``DIR/sweep.png|svg`` compares the
+finished ones. Running the sweep again skips the cases that finished with the same
+overrides and reruns the others; ``--case NAME`` runs only the cases named.
 
 Examples
 --------
@@ -26,11 +28,14 @@ import copy
 import json
 import pathlib
 import re
+import sys
 from dataclasses import dataclass
 
 from coupling.config.study import StudyConfig, study_config_from_toml
 from coupling.config.tomlio import read_toml_file
+from coupling.leakage.run import RunStopped
 from coupling.output.atomic import write_json_atomic
+from coupling.output.rundir import clear_outputs
 from coupling.report.sweep_figure import comparison_figure
 from coupling.study.run import run_study
 
@@ -111,19 +116,86 @@ def case_row(case: SweepCase, result) -> dict:
             "hinges": [h["angle_deg"] for h in ring.get("hinges_in_order", [])]}
 
 
+def _previous(out: pathlib.Path) -> dict:
+    path = out / "sweep.json"
+    if not path.is_file():
+        return {}
+    try:
+        record = json.loads(path.read_text())
+    except (ValueError, UnicodeDecodeError) as error:
+        raise ValueError(f"{path} is damaged (not JSON: {error}); move it away to run the sweep afresh") from None
+    return {row["name"]: row for row in record.get("cases", []) if isinstance(row, dict) and "name" in row}
+
+
+def finished(case: SweepCase, out: pathlib.Path, previous: dict) -> bool:
+    """Whether ``case`` already ran to the end into ``out/<name>`` with the same overrides."""
+    row = previous.get(case.name)
+    return row is not None and row.get("set") == json.loads(json.dumps(case.overrides)) and (
+        out / case.name / "summary.json").is_file()
+
+
 def run_sweep(sweep: Sweep, out: pathlib.Path, *, cache: pathlib.Path | None = None, comm=None,
-              progress: bool = True) -> list[dict] | None:
-    """Run every case (collective under MPI); rank 0 returns the rows of ``sweep.json``."""
+              progress: bool = True, only: list[str] | None = None) -> list[dict] | None:
+    """Run the cases (collective under MPI); rank 0 returns the rows of ``sweep.json``.
+
+    ``only``: the names of the cases to run (default all). A case that already finished with
+    the same overrides (its row in ``sweep.json`` and its ``summary.json``) is skipped. A case
+    that fails (unstable, or an error in its inputs found during the run) is recorded in
+    ``sweep.json`` under ``failed`` with the reason, and the sweep goes on with the next case.
+    A stop signal or a full disk ends the sweep (rerun it to go on: finished cases are kept).
+    """
     out = pathlib.Path(out)
-    rows = []
-    for case in sweep.cases:
-        result = run_study(case.config, out / case.name, cache=cache or out / "beds", comm=comm,
-                           progress=progress)
-        if result is not None:
-            rows.append(case_row(case, result))
+    names = [case.name for case in sweep.cases]
+    unknown = sorted(set(only or ()) - set(names))
+    if unknown:
+        raise ValueError(f"{sweep.source}: --case {', '.join(unknown)}: no such case; the cases are {', '.join(names)}")
+    rank = 0 if comm is None else comm.rank
+    previous = _previous(out) if rank == 0 else None
+    if comm is not None:
+        previous = comm.bcast(previous, root=0)
+    done = {name: row for name, row in previous.items() if name in names}
+    failed: dict[str, dict] = {}
+
+    def record() -> None:
+        if rank == 0:
             # After every case, so a stopped sweep keeps the cases it finished.
-            write_json_atomic(out / "sweep.json", {"source": str(sweep.source), "cases": rows})
-    if comm is not None and comm.rank != 0:
+            write_json_atomic(out / "sweep.json", {
+                "source": str(sweep.source), "cases": [done[n] for n in names if n in done],
+                "failed": [failed[n] for n in names if n in failed]})
+
+    for case in sweep.cases:
+        if only and case.name not in only:
+            continue
+        if finished(case, out, previous):
+            if rank == 0 and progress:
+                print(f"sweep: {case.name} finished before: skipped")
+            continue
+        done.pop(case.name, None)
+        folder = out / case.name
+        if rank == 0 and folder.is_dir():
+            clear_outputs(folder)  # a case run before with other overrides, or stopped
+        if comm is not None:
+            comm.Barrier()
+        try:
+            result = run_study(case.config, folder, cache=cache or out / "beds", comm=comm, progress=progress)
+        except (RunStopped, ValueError) as error:
+            failed[case.name] = {"name": case.name, "set": case.overrides, "folder": case.name,
+                                 "error": f"{type(error).__name__}: {error}"}
+            if rank == 0:
+                print(f"sweep: case {case.name} failed: {error}; going on with the next case", file=sys.stderr)
+        else:
+            failed.pop(case.name, None)
+            if result is not None:
+                done[case.name] = case_row(case, result)
+        record()
+    if rank != 0:
         return None
-    comparison_figure(out, [case.name for case in sweep.cases], out / "sweep")
+    comparison_figure(out, [name for name in names if name in done], out / "sweep")
+    rows = [done[n] for n in names if n in done]
     return rows
+
+
+def failed_cases(out: pathlib.Path) -> list[dict]:
+    """The ``failed`` rows of ``out/sweep.json`` (empty when none failed)."""
+    path = pathlib.Path(out) / "sweep.json"
+    return json.loads(path.read_text()).get("failed", []) if path.is_file() else []
