@@ -187,6 +187,20 @@ def _sweep(args: argparse.Namespace) -> int:
     return EXIT_STOPPED if failed else 0
 
 
+def _repair(args: argparse.Namespace) -> int:
+    from coupling.output.series import export_csv, truncate_time_series
+
+    path = args.folder / "series.h5"
+    if not path.is_file():
+        raise FileNotFoundError(f"{args.folder} holds no series.h5")
+    with RunLock(args.folder):  # not while a run writes there
+        rows = truncate_time_series(path)
+        export_csv(path, args.folder / "series.csv")
+    print(f"cavein repair: {path} rewritten as a closed file of its {rows} complete rows; "
+          f"{args.folder / 'series.csv'} written")
+    return 0
+
+
 def _config(args: argparse.Namespace) -> int:
     from coupling.config.moments import MomentSettings
     from coupling.config.run import CouplingSettings
@@ -322,6 +336,12 @@ def build_parser() -> argparse.ArgumentParser:
     config.add_argument("config", type=pathlib.Path, nargs="?", default=None, metavar="FILE",
                         help="run or study config (TOML) to check and show")
     config.set_defaults(func=_config)
+
+    repair = commands.add_parser(
+        "repair", help="rewrite DIR/series.h5 of a run killed while it wrote a row (HDF5's 'already open "
+                       "for write') as a closed file of its complete rows, and DIR/series.csv")
+    repair.add_argument("folder", type=pathlib.Path, metavar="DIR", help="the run directory")
+    repair.set_defaults(func=_repair)
 
     register_calibrate(commands)
 

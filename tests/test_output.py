@@ -186,10 +186,13 @@ def test_writer_killed_mid_run_leaves_complete_rows(tmp_path, kill_after):
     assert series.rows >= done
     assert_rows_consistent(series, series.rows)
     assert series.metadata["run"] == "killed"
-    # The killed file still carries HDF5's "open for writing" flag; truncate_time_series
-    # rewrites it as an ordinary file that plain readers (and a resumed run) open.
-    with pytest.raises(OSError):
+    # Killed inside a row (this writer does nothing else), the file may carry HDF5's "open
+    # for writing" flag; killed between rows it is cleanly closed. truncate_time_series
+    # (cavein repair) rewrites it as an ordinary file that plain readers (and a resume) open.
+    try:
         h5py.File(path, "r").close()
+    except OSError as error:
+        assert "already open for write" in str(error)
     assert truncate_time_series(path, done) == done
     with h5py.File(path, "r") as file:
         assert int(file["row_count"][()]) == done

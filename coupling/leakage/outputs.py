@@ -6,7 +6,10 @@ run leaves every finished row readable); ``DIR/series.csv``: its CSV export at t
 network (one HDF5 file each); ``DIR/vtk/``: the same cell fields as VTK ImageData with a
 ``cells.pvd`` time series for ParaView. LAMMPS writes ``DIR/dumps/atoms.<step>.dump``; the
 contact network of each snapshot is also ``DIR/dumps/contacts.<interval>.data``, a LAMMPS
-data file whose bonds are the contacts (MDAnalysis reads it as a topology).
+data file whose bonds are the contacts (MDAnalysis reads it as a topology), and
+``DIR/dumps/contacts.<step>.dump``, a LAMMPS dump local file of the contacts with their forces
+at the step of the atoms dump of the same state (OVITO draws force chains from it;
+:mod:`coupling.output.network`).
 """
 from __future__ import annotations
 
@@ -22,20 +25,24 @@ import numpy as np
 from coupling.geometry.grid import CellGrid
 from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv, write_pvd,
                              write_vtk_cells)
-from coupling.output.network import write_network_data
-from structural.angles import SECTORS
+from coupling.output.series import Axis
+from coupling.output.network import write_contacts_dump, write_network_data
+from structural.angles import SECTOR_ANGLES, SECTORS
+
+#: The named second axes of the series' vector columns (netCDF dimensions).
+SECTOR_AXIS, LAYER_AXIS = "sector_angle_deg", "layer_height_m"
 
 
 def series_columns(layers: int) -> list[Column]:
     return [
         Column("time_s", "s"),
-        Column("sector_pressure_kpa", "kPa", SECTORS),
-        Column("sector_pressure_mean_kpa", "kPa", SECTORS),
-        Column("sector_pressure_max_kpa", "kPa", SECTORS),
-        Column("sector_water_kpa", "kPa", SECTORS),
-        Column("sector_bedding", "1", SECTORS),
-        Column("sector_shear_kpa", "kPa", SECTORS),
-        Column("layer_settlement_m", "m", layers),
+        Column("sector_pressure_kpa", "kPa", SECTORS, axis=SECTOR_AXIS),
+        Column("sector_pressure_mean_kpa", "kPa", SECTORS, axis=SECTOR_AXIS),
+        Column("sector_pressure_max_kpa", "kPa", SECTORS, axis=SECTOR_AXIS),
+        Column("sector_water_kpa", "kPa", SECTORS, axis=SECTOR_AXIS),
+        Column("sector_bedding", "1", SECTORS, axis=SECTOR_AXIS),
+        Column("sector_shear_kpa", "kPa", SECTORS, axis=SECTOR_AXIS),
+        Column("layer_settlement_m", "m", layers, axis=LAYER_AXIS),
         Column("inrush_mass_kg_per_m", "kg/m"),
         Column("inrush_count", "1", dtype="int64"),
         Column("flow_rate_m3_s_per_m", "m^3/s/m"),
@@ -58,6 +65,7 @@ class RunOutputs:
     snapshots: SnapshotWriter
     vtk_entries: list[tuple[float, str]] = field(default_factory=list)
     closed: bool = False
+    steps_per_interval: int = 1
     _closing: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @classmethod
@@ -70,11 +78,13 @@ class RunOutputs:
                     "layer_heights_m": list(layer_heights), "software": software_versions()}
         path = folder / "series.h5"
         if resume_rows is None:
-            series = TimeSeriesWriter.create(path, series_columns(len(layer_heights)), metadata)
+            axes = [Axis(SECTOR_AXIS, "deg", SECTOR_ANGLES), Axis(LAYER_AXIS, "m", layer_heights)]
+            series = TimeSeriesWriter.create(path, series_columns(len(layer_heights)), metadata, axes)
         else:
             series = TimeSeriesWriter.resume(path, rows=resume_rows)
         snapshots = SnapshotWriter(folder / "snapshots", grid)
-        outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots)
+        outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots,
+                      steps_per_interval=config.steps_per_interval)
         if resume_rows is not None:
             last = resume_rows if resume_interval is None else resume_interval
             snapshots.discard_after(last)
@@ -89,8 +99,11 @@ class RunOutputs:
         network = ContactNetwork(**contacts)
         self.snapshots.write(index, time_s, fields, network)
         g = self.grid
-        write_network_data(self.folder / "dumps" / f"contacts.{index:06d}.data", network,
-                           (g.x0, g.x0 + g.width, g.y0, g.y0 + g.height))
+        box = (g.x0, g.x0 + g.width, g.y0, g.y0 + g.height)
+        write_network_data(self.folder / "dumps" / f"contacts.{index:06d}.data", network, box)
+        # At the step of the atoms dump of the same state (a leakage run counts steps from its start).
+        step = index * self.steps_per_interval
+        write_contacts_dump(self.folder / "dumps" / f"contacts.{step}.dump", network, box, step)
         name = f"cells_{index:06d}.vti"
         write_vtk_cells(self.folder / "vtk" / name, self.grid, fields, time_s)
         self.vtk_entries.append((time_s, name))

@@ -5,16 +5,29 @@ Layout of the file: one resizable dataset per column at the root (scalar columns
 ``row_count`` holding the number of complete rows; file attributes ``format``,
 ``format_version``, ``column_order`` (JSON list) and the run metadata.
 
-Robustness: the file is written in HDF5 SWMR mode, in which the library orders its metadata
-writes so that the file on disk is consistent at every instant. A row is written as: grow
-every dataset, write the values, flush, then write ``row_count``, flush. A reader that
-trusts ``row_count`` therefore sees only complete rows, whether the writer is still running
-or was killed at any moment. Nothing is fsynced per row: a killed process loses nothing
-already flushed (the data is in the OS), a crash of the machine may lose the last rows.
+Named axes: the row axis of every column is the ``time_s`` column itself, and the second axis
+of a vector column is an :class:`Axis` dataset (``sector_angle_deg``, ``layer_height_m``; a
+vector column without one gets ``<column>_index``), all of them HDF5 dimension scales with
+``units``. The file is thereby also a netCDF-4 file: ``xarray.open_dataset(path,
+engine="h5netcdf")`` gives the columns as variables over the dimensions ``time_s``,
+``sector_angle_deg`` and ``layer_height_m`` with those coordinates (no ``phony_dim_*``).
 
-A file whose writer was killed still carries HDF5's "open for writing" flag, so tools that
-open it normally (``h5dump``, ``h5py.File(path)``) refuse it; open it with ``swmr=True``
-(as :func:`read_time_series` does), or rewrite it cleanly with :func:`truncate_time_series`.
+Robustness: the file is closed between rows, so whenever no row is being written it is a
+cleanly closed HDF5 file that any tool opens (``h5py.File(path)``, xarray, ``h5dump``), also
+after the writer was killed. A row is written in HDF5 SWMR mode, in which the library orders
+its metadata writes so that the file on disk is consistent at every instant: open, grow every
+dataset, write the values, flush, write ``row_count``, flush, close. A reader that trusts
+``row_count`` sees only complete rows, whether the writer is running or was killed at any
+moment. Nothing is fsynced per row: a killed process loses nothing already flushed (the
+data is in the OS), a crash of the machine may lose the last rows. Measured cost of the
+open and close: ``bench/bench_series.py``, README "series.h5".
+
+A writer killed while it wrote a row (the row's few milliseconds) leaves HDF5's "open for
+writing" flag set: ordinary tools refuse the file until :func:`truncate_time_series`
+rewrites it (``cavein repair DIR``); :func:`read_time_series` reads it as it is
+(``swmr=True``). The writer opens the file without HDF5's file lock, so that a reader that
+holds the file open (a notebook) cannot stop the run; such a reader sees the rows there were
+when it opened the file.
 """
 from __future__ import annotations
 
@@ -40,12 +53,32 @@ _CHUNK_ROWS = 256
 
 
 @dataclass(frozen=True)
+class Axis:
+    """A named second axis of vector columns: ``values`` in ``units`` (a dimension scale).
+
+    >>> Axis("sector_angle_deg", "deg", [0.0, 30.0]).values
+    (0.0, 30.0)
+    """
+
+    name: str
+    units: str
+    values: tuple[float, ...]
+
+    def __post_init__(self) -> None:
+        check_name("axis", self.name)
+        object.__setattr__(self, "values", tuple(float(v) for v in self.values))
+        if not self.values:
+            raise ValueError(f"axis {self.name!r} needs at least one value")
+
+
+@dataclass(frozen=True)
 class Column:
     """One named column of the time series.
 
     ``width`` is ``None`` for a scalar column (one number per row) or ``k`` for a vector
     column (``k`` numbers per row, e.g. 12 sector pressures). ``dtype`` is ``"float64"`` or
-    ``"int64"``.
+    ``"int64"``. ``axis`` names the :class:`Axis` of a vector column's second dimension
+    (None: ``<name>_index``, 0 .. k-1).
 
     Examples
     --------
@@ -59,6 +92,7 @@ class Column:
     units: str
     width: int | None = None
     dtype: str = "float64"
+    axis: str | None = None
 
     def __post_init__(self) -> None:
         check_name("column", self.name)
@@ -121,22 +155,20 @@ class TimeSeriesWriter:
     '{"K": 5}'
     """
 
-    def __init__(self, path: pathlib.Path, columns: list[Column], file: h5py.File, rows: int):
-        # Use create() or resume(); this only wraps an already-open SWMR file.
+    def __init__(self, path: pathlib.Path, columns: list[Column], rows: int):
+        # Use create() or resume(): they build the file this appends to.
         self.path = path
         self.columns = {column.name: column for column in columns}
-        self._file = file
-        self._datasets = {name: file[name] for name in self.columns}
-        self._row_count = file[ROW_COUNT]
         self.rows = rows
+        self._closed = False
 
     @classmethod
     def create(cls, path: str | os.PathLike, columns: Iterable[Column],
-               metadata: Mapping[str, Any] | None = None) -> "TimeSeriesWriter":
-        """Create (or overwrite) ``path`` with the given columns and run metadata."""
+               metadata: Mapping[str, Any] | None = None, axes: Iterable[Axis] = ()) -> "TimeSeriesWriter":
+        """Create (or overwrite) ``path`` with the given columns, their ``axes`` and run metadata."""
         columns = list(columns)
         path = pathlib.Path(path)
-        _build(path, columns, dict(metadata or {}), {}, 0)
+        _build(path, columns, dict(metadata or {}), {}, 0, list(axes))
         return cls._open(path, columns, 0)
 
     @classmethod
@@ -153,16 +185,14 @@ class TimeSeriesWriter:
         rows = series.rows if rows is None else rows
         if int(rows) != rows or not 0 <= rows <= series.rows:
             raise ValueError(f"{path} holds {series.rows} complete rows; cannot resume after row {rows}")
-        columns = _columns_of(path)
+        columns, axes = _columns_of(path)
         data = {name: values[:rows] for name, values in series.data.items()}
-        _build(path, columns, {**series.metadata, **(metadata or {})}, data, int(rows))
+        _build(path, columns, {**series.metadata, **(metadata or {})}, data, int(rows), axes)
         return cls._open(path, columns, int(rows))
 
     @classmethod
     def _open(cls, path: pathlib.Path, columns: list[Column], rows: int) -> "TimeSeriesWriter":
-        file = h5py.File(path, "r+", libver="latest")
-        file.swmr_mode = True
-        return cls(path, columns, file, rows)
+        return cls(path, columns, rows)
 
     def append(self, values: Mapping[str, Any]) -> None:
         """Add one row holding ``values[name]`` for every column, then flush it to the file."""
@@ -172,22 +202,28 @@ class TimeSeriesWriter:
             raise ValueError(f"row for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
         # Check every value before touching the file, so a bad row leaves no partial row.
         checked = {name: column.row(values[name]) for name, column in self.columns.items()}
+        if self._closed:
+            raise ValueError(f"{self.path} was closed: no more rows")
         n = self.rows + 1
         with disk_full_names(self.path):
-            for name, dataset in self._datasets.items():
-                dataset.resize(n, axis=0)
-                dataset[n - 1] = checked[name]
-            # Row first, count second, each flushed: a reader trusting row_count never sees a
-            # row that is not completely on its way to disk.
-            self._file.flush()
-            self._row_count[()] = n
-            self._file.flush()
+            # Open for this row only: between rows the file is closed and whole. No file lock,
+            # so that a reader holding the file open does not stop the run.
+            with h5py.File(self.path, "r+", libver="latest", locking=False) as file:
+                file.swmr_mode = True
+                for name in self.columns:
+                    dataset = file[name]
+                    dataset.resize(n, axis=0)
+                    dataset[n - 1] = checked[name]
+                # Row first, count second, each flushed: a reader trusting row_count never
+                # sees a row that is not completely on its way to disk.
+                file.flush()
+                file[ROW_COUNT][()] = n
+                file.flush()
         self.rows = n
 
     def close(self) -> None:
-        if self._file.id.valid:
-            with disk_full_names(self.path):
-                self._file.close()
+        """No more rows (the file is already closed between rows)."""
+        self._closed = True
 
     def __enter__(self) -> "TimeSeriesWriter":
         return self
@@ -197,13 +233,25 @@ class TimeSeriesWriter:
 
 
 def _build(path: pathlib.Path, columns: list[Column], metadata: dict[str, Any],
-           data: Mapping[str, np.ndarray], rows: int) -> None:
-    """Write a complete, closed file (columns, first ``rows`` rows, metadata) atomically."""
+           data: Mapping[str, np.ndarray], rows: int, axes: list[Axis] = ()) -> None:
+    """Write a complete, closed file (columns, axes, first ``rows`` rows, metadata) atomically."""
     names = [column.name for column in columns]
     if len(set(names)) != len(names):
         raise ValueError(f"duplicate column names in {names}")
     if not columns:
         raise ValueError("a time series needs at least one column")
+    axes = {axis.name: axis for axis in axes}
+    for column in columns:
+        if column.axis is not None:
+            axis = axes.get(column.axis)
+            if axis is None:
+                raise ValueError(f"column {column.name!r} names axis {column.axis!r}, which is not given")
+            if column.width is None or len(axis.values) != column.width:
+                raise ValueError(f"column {column.name!r} (width {column.width}) does not fit axis "
+                                 f"{axis.name!r} of {len(axis.values)} values")
+    clash = sorted(set(axes) & set(names))
+    if clash:
+        raise ValueError(f"axes {clash} have the names of columns")
     attrs = {key: encode_metadata(key, value, _RESERVED_ATTRS) for key, value in metadata.items()}
     with atomic_path(path) as tmp:
         # libver="latest" is what SWMR needs; the file is built closed and renamed into place,
@@ -218,6 +266,7 @@ def _build(path: pathlib.Path, columns: list[Column], metadata: dict[str, Any],
                     dataset[...] = data[column.name]
                 dataset.attrs["units"] = column.units
                 dataset.attrs["width"] = 0 if column.width is None else int(column.width)
+            _scales(file, columns, axes)
             file.create_dataset(ROW_COUNT, data=np.int64(rows))
             file[ROW_COUNT].attrs["units"] = "1"
             file.attrs["format"] = FORMAT
@@ -225,6 +274,31 @@ def _build(path: pathlib.Path, columns: list[Column], metadata: dict[str, Any],
             file.attrs["column_order"] = json.dumps(names)
             for key, value in attrs.items():
                 file.attrs[key] = value
+
+
+def _scales(file: h5py.File, columns: list[Column], axes: dict[str, Axis]) -> None:
+    """Make the named axes dimension scales and attach them (netCDF-4's dimensions)."""
+    row_axis = file["time_s"] if "time_s" in file and file["time_s"].ndim == 1 else None
+    if row_axis is not None:
+        row_axis.make_scale("time_s")
+    for axis in axes.values():
+        scale = file.create_dataset(axis.name, data=np.asarray(axis.values, dtype=np.float64))
+        scale.attrs["units"] = axis.units
+        scale.make_scale(axis.name)
+    for column in columns:
+        dataset = file[column.name]
+        if row_axis is not None and column.name != "time_s":
+            dataset.dims[0].attach_scale(row_axis)
+        if column.width is not None:
+            if column.axis is None:
+                name = f"{column.name}_index"
+                scale = file.create_dataset(name, data=np.arange(column.width, dtype=np.int64))
+                scale.attrs["units"] = "1"
+                scale.make_scale(name)
+            else:
+                scale = file[column.axis]
+            dataset.dims[1].attach_scale(scale)
+            dataset.attrs["axis"] = "" if column.axis is None else column.axis
 
 
 def _open_read(path: str | os.PathLike) -> h5py.File:
@@ -236,15 +310,18 @@ def _open_read(path: str | os.PathLike) -> h5py.File:
     return file
 
 
-def _columns_of(path: str | os.PathLike) -> list[Column]:
+def _columns_of(path: str | os.PathLike) -> tuple[list[Column], list[Axis]]:
     with _open_read(path) as file:
         names = json.loads(decode_attr(file.attrs["column_order"]))
-        columns = []
+        columns, axes = [], {}
         for name in names:
             dataset = file[name]
             width = int(dataset.attrs["width"]) or None
-            columns.append(Column(name, decode_attr(dataset.attrs["units"]), width, str(dataset.dtype)))
-        return columns
+            axis = decode_attr(dataset.attrs.get("axis", "")) or None
+            if axis is not None and axis not in axes:
+                axes[axis] = Axis(axis, decode_attr(file[axis].attrs["units"]), file[axis][()])
+            columns.append(Column(name, decode_attr(dataset.attrs["units"]), width, str(dataset.dtype), axis))
+        return columns, list(axes.values())
 
 
 def read_time_series(path: str | os.PathLike) -> TimeSeries:
@@ -271,7 +348,8 @@ def read_time_series(path: str | os.PathLike) -> TimeSeries:
 def truncate_time_series(path: str | os.PathLike, rows: int | None = None) -> int:
     """Rewrite ``path`` as a cleanly closed file of its first ``rows`` rows; return the count.
 
-    Use it after a killed run so that ordinary HDF5 tools open the file again.
+    Use it after a writer was killed inside a row, so that ordinary HDF5 tools open the file
+    again (``cavein repair DIR``).
     """
     TimeSeriesWriter.resume(path, rows).close()
     return read_time_series(path).rows
