@@ -158,3 +158,56 @@ def test_leakage_damping_overrides_the_beds_only_in_the_leakage_deck(tmp_path):
     assert leak_variables(lighter, setup, tmp_path)["damping"] == 0.3
     # The bed (and its cache key) is the bed's damping's: the override is a leakage setting.
     assert lighter.strata.bed_key() == base.strata.bed_key()
+
+
+def test_contacts_dump_local_files_pair_with_the_atoms_dumps(open_run):
+    from test_user_outputs import parse_dump_local
+
+    _, out = open_run
+    atoms = {int(p.name.split(".")[1]): p for p in (out / "dumps").glob("atoms.*.dump")}
+    contacts = {int(p.name.split(".")[1]): p for p in (out / "dumps").glob("contacts.*.dump")}
+    assert contacts and set(contacts) <= set(atoms)
+    snapshots = list_snapshots(out / "snapshots")
+    assert len(contacts) == len(snapshots)
+    for (index, path), step in zip(snapshots, sorted(contacts)):
+        (frame,) = parse_dump_local(contacts[step])
+        ids = {int(line.split()[0]) for line in atoms[step].read_text().splitlines()[9:]}
+        columns = frame["columns"]
+        assert frame["step"] == step
+        assert set(columns["batom1"].astype(int)) | set(columns["batom2"].astype(int)) <= ids
+        # The same contacts, forces and bonds as the snapshot of that interval.
+        network = read_snapshot(path).contacts
+        np.testing.assert_array_equal(columns["fn"], network.fn)
+        np.testing.assert_array_equal(columns["bonded"], network.bonded.astype(int))
+
+
+def test_the_series_of_a_run_opens_in_xarray_as_read_time_series_reads_it(open_run):
+    xarray = pytest.importorskip("xarray")
+    pytest.importorskip("h5netcdf")
+    _, out = open_run
+    series = read_time_series(out / "series.h5")
+    with xarray.open_dataset(out / "series.h5", engine="h5netcdf") as ds:
+        assert ds["sector_pressure_kpa"].dims == ("time_s", "sector_angle_deg")
+        assert ds["layer_settlement_m"].dims == ("time_s", "layer_height_m")
+        np.testing.assert_array_equal(ds["time_s"].values, series["time_s"])
+        np.testing.assert_array_equal(ds["sector_pressure_kpa"].values, series["sector_pressure_kpa"])
+        heights = series.metadata["layer_heights_m"]
+        heights = json.loads(heights) if isinstance(heights, str) else list(heights)
+        assert ds["layer_height_m"].values.tolist() == pytest.approx(heights)
+
+
+def test_the_readmes_mdanalysis_snippet_gives_seconds_metres_and_radii(open_run, tiny):
+    _, out = open_run
+    readme = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
+    block = readme.split("<!-- mdanalysis snippet")[1].split("```python\n")[1].split("```")[0]
+    (out / "config.toml").write_text((EXAMPLES / "tiny.toml").read_text())
+    scope: dict = {}
+    exec(block.replace('"runs/tiny"', repr(str(out))), scope)
+    frames = scope["frames"]
+    snapshots = list_snapshots(out / "snapshots")
+    times = [read_snapshot(path).time_s for _, path in snapshots]
+    assert [t for t, _, _ in frames][:len(times)] == pytest.approx(times, rel=1e-9, abs=1e-12)
+    d_min, d_max = tiny.strata.particles.d_min, tiny.strata.particles.d_max
+    for _, xy, radius in frames:
+        assert d_min / 2 * (1 - 1e-9) <= radius.min() and radius.max() <= d_max / 2 * (1 + 1e-9)
+        assert 0 <= xy[:, 0].min() and xy[:, 0].max() <= tiny.strata.domain.width
