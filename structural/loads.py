@@ -135,8 +135,9 @@ class LoadTable:
         if path.is_dir():
             raise ValueError(f"{path}: is a directory, not a load table (CSV)")
         with path.open(newline="") as fh:
-            # Comment lines are blanked, not dropped, so that the reader's line numbers are the file's.
-            reader = csv.DictReader("\n" if row.lstrip().startswith("#") else row for row in fh)
+            # Comment lines dropped; their numbers kept, so that errors name the file's line.
+            lines = [(number, row) for number, row in enumerate(fh, 1) if not row.lstrip().startswith("#")]
+            reader = csv.DictReader(row for _, row in lines)
             need = {"moment", "angle_deg", "pressure_kPa"}
             if reader.fieldnames is None or not need <= set(reader.fieldnames):
                 raise ValueError(f"{path}: load table needs columns moment,angle_deg,pressure_kPa "
@@ -145,10 +146,11 @@ class LoadTable:
             bedding = "bedding" in reader.fieldnames
             rows = []
             for r in reader:
-                rows.append((_cell(path, reader.line_num, r, "moment", int), _cell(path, reader.line_num, r, "angle_deg"),
-                             _cell(path, reader.line_num, r, "pressure_kPa"),
-                             _cell(path, reader.line_num, r, "water_kPa") if water else 0.0,
-                             _cell(path, reader.line_num, r, "bedding") if bedding else 1.0))
+                line = lines[reader.line_num - 1][0]
+                rows.append((_cell(path, line, r, "moment", int), _cell(path, line, r, "angle_deg"),
+                             _cell(path, line, r, "pressure_kPa"),
+                             _cell(path, line, r, "water_kPa") if water else 0.0,
+                             _cell(path, line, r, "bedding") if bedding else 1.0))
         return cls.from_rows(rows, source=str(path))
 
     @classmethod

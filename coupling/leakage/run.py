@@ -93,12 +93,12 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     """
     rank = 0 if comm is None else comm.rank
     out = pathlib.Path(out)
+    # The checkpoint is read before anything is built or written: a damaged one is refused at once.
+    saved = read_checkpoint(out) if resume else None
     if rank == 0:
         (out / "dumps").mkdir(parents=True, exist_ok=True)
     if comm is not None:
         comm.Barrier()
-    # The checkpoint is read before the bed is built: a damaged one is refused at once.
-    saved = read_checkpoint(out) if resume else None
     bed = build_bed(config.strata, cache or out / "beds", comm)
     setup = flow_setup(config, bed.porosity)
 

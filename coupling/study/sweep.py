@@ -116,15 +116,17 @@ def case_row(case: SweepCase, result) -> dict:
             "hinges": [h["angle_deg"] for h in ring.get("hinges_in_order", [])]}
 
 
-def _previous(out: pathlib.Path) -> dict:
+def _previous(out: pathlib.Path) -> tuple[dict, dict]:
+    """The finished and the failed cases of ``out/sweep.json``, by name."""
     path = out / "sweep.json"
     if not path.is_file():
-        return {}
+        return {}, {}
     try:
         record = json.loads(path.read_text())
-    except (ValueError, UnicodeDecodeError) as error:
-        raise ValueError(f"{path} is damaged (not JSON: {error}); move it away to run the sweep afresh") from None
-    return {row["name"]: row for row in record.get("cases", []) if isinstance(row, dict) and "name" in row}
+        return tuple({row["name"]: row for row in record.get(part, [])} for part in ("cases", "failed"))
+    except (ValueError, UnicodeDecodeError, AttributeError, KeyError, TypeError) as error:
+        raise ValueError(f"{path} is damaged ({type(error).__name__}: {error}); move it away to run the "
+                         "sweep afresh") from None
 
 
 def finished(case: SweepCase, out: pathlib.Path, previous: dict) -> bool:
@@ -150,11 +152,12 @@ def run_sweep(sweep: Sweep, out: pathlib.Path, *, cache: pathlib.Path | None = N
     if unknown:
         raise ValueError(f"{sweep.source}: --case {', '.join(unknown)}: no such case; the cases are {', '.join(names)}")
     rank = 0 if comm is None else comm.rank
-    previous = _previous(out) if rank == 0 else None
+    previous, failed_before = _previous(out) if rank == 0 else (None, None)
     if comm is not None:
-        previous = comm.bcast(previous, root=0)
+        previous, failed_before = comm.bcast((previous, failed_before), root=0)
     done = {name: row for name, row in previous.items() if name in names}
-    failed: dict[str, dict] = {}
+    # A failure stays recorded until its case runs again.
+    failed = {name: row for name, row in failed_before.items() if name in names and name not in done}
 
     def record() -> None:
         if rank == 0:

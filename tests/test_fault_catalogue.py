@@ -1,0 +1,259 @@
+"""The catalogue of bad inputs and faults a user can meet, each one through the command line:
+the exit code, the key or path the one-line message names, and that nothing is left
+half-written (no ``*.partial`` temporary file, no lock, no output folder made for a refused
+command, every JSON file whole).
+
+With the fault tests elsewhere this is the whole catalogue (issue 20, item 7):
+
+* here, no DEM work (fast, in CI): the cases of :data:`CASES` and the sweep tests below;
+* ``tests/test_run_folder.py``: the run folder's lock (held, stale, another host, reused
+  pid), ``--resume`` with changed physics, a folder holding another run refused then forced,
+  ``--out`` a file, ``--resume`` on nothing, ``--resume`` with ``--force``, a damaged
+  ``run.json``, a full disk in an atomic write;
+* ``tests/test_run_faults.py`` (tiny runs): SIGTERM stopping after the interval and resuming,
+  a second SIGTERM stopping at once, a checkpoint failing at any file, a full disk during
+  the run, SIGTERM under MPI, signals from Python;
+* ``tests/test_leakage.py``, ``tests/test_study.py``, ``tests/test_sweep.py``: bad keys of
+  each section named (booleans, nan and inf included);
+* ``tests/test_user_outputs.py``: a run killed between rows and inside a row (SIGKILL).
+"""
+from __future__ import annotations
+
+import json
+import os
+import pathlib
+
+import pytest
+
+from coupling.cli import main
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+TINY = (REPO / "examples" / "tiny.toml").read_text()
+LOADS = (REPO / "examples" / "ring" / "paper_like_loads.csv").read_text()
+
+
+def _loads_with(cell_from: str, cell_to: str) -> str:
+    lines = LOADS.splitlines()
+    data = next(k for k, line in enumerate(lines) if line and line[0].isdigit())
+    lines[data + 1] = lines[data + 1].replace(cell_from, cell_to, 1)
+    return "\n".join(lines) + "\n"
+
+
+def _loads_negative() -> str:
+    lines = LOADS.splitlines()
+    header = next(k for k, line in enumerate(lines) if line.startswith("moment"))
+    columns = lines[header].split(",")
+    row = lines[header + 2].split(",")
+    row[columns.index("pressure_kPa")] = "-5"
+    lines[header + 2] = ",".join(row)
+    return "\n".join(lines) + "\n"
+
+
+def _loads_text() -> str:
+    lines = LOADS.splitlines()
+    header = next(k for k, line in enumerate(lines) if line.startswith("moment"))
+    columns = lines[header].split(",")
+    row = lines[header + 2].split(",")
+    row[columns.index("pressure_kPa")] = "abc"
+    lines[header + 2] = ",".join(row)
+    return "\n".join(lines) + "\n", header + 3  # the file's line number of that row
+
+
+TEXT_LOADS, TEXT_LINE = _loads_text()
+RUN_MARK = '{"format": "cavein run", "sessions": []}'
+
+# name: (files to make {relative path: text, or None for a folder}, argv, exit code,
+#        texts the message holds, the folder that must not be made)
+CASES = {
+    "bare cavein": ({}, [], 2, ["usage: cavein"], None),
+    "config missing": ({}, ["run", "{tmp}/nowhere.toml", "--out", "{tmp}/out"], 2, ["nowhere.toml"], "out"),
+    "config is a folder": ({"cfg": None}, ["run", "{tmp}/cfg", "--out", "{tmp}/out"], 2,
+                           ["cfg", "is a directory"], "out"),
+    "config not TOML": ({"bad.toml": "[coupling\n"}, ["run", "{tmp}/bad.toml", "--out", "{tmp}/out"], 2,
+                        ["bad.toml: not valid TOML", "line 1"], "out"),
+    "config unknown key": ({"c.toml": TINY + "\n[report]\nframes = 3\n"}, ["run", "{tmp}/c.toml", "--out", "{tmp}/out"],
+                           2, ["unknown key 'report.frames'"], "out"),
+    "cell_mm negative, in mm": ({"c.toml": TINY.replace("cell_mm = 10", "cell_mm = -5")},
+                                ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                ["c.toml", "coupling.cell_mm = -5 is out of range: must be > 0 mm"], "out"),
+    "kn negative, in N/m": ({"c.toml": TINY.replace("[strata.contacts]", "[strata.contacts]\nkn_N_per_m = -1e8")}, ["strata", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                            ["strata.contacts.kn_N_per_m = -100000000 is out of range: must be > 0 N/m"], "out"),
+    "width inf": ({"c.toml": TINY.replace("width_mm = 160", "width_mm = inf")},
+                  ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2, ["strata.domain.width_mm", "finite"], "out"),
+    "switch quoted": ({"c.toml": TINY.replace("enabled = false", 'enabled = "false"')},
+                      ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2, ["strata.bonds.enabled", "true or false"],
+                      "out"),
+    "d_max below d_min, in mm": ({"c.toml": TINY.replace("d_max_mm = 5", "d_max_mm = 2")},
+                                 ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                 ["strata.particles.d_max_mm = 2 is out of range: must be > "
+                                  "strata.particles.d_min_mm = 3 mm"], "out"),
+    "times_s not increasing": ({"c.toml": TINY + "\n[moments]\ntimes_s = [0.05, 0.02]\n"},
+                               ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2, ["moments.times_s = [0.05, 0.02]"],
+                               "out"),
+    "ring config_file missing": ({"c.toml": TINY + '\n[ring]\nconfig_file = "gone.toml"\n'},
+                                 ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2, ["gone.toml"], "out"),
+    "empty config": ({"e.toml": ""}, ["run", "{tmp}/e.toml", "--out", "{tmp}/out"], 2,
+                     ["e.toml sets no key of [strata.domain] or [strata.particles]", "800 x 660 mm", "core-hours"],
+                     "out"),
+    "nearly empty config": ({"e.toml": "[coupling]\nduration_s = 0.1\n"},
+                            ["strata", "{tmp}/e.toml", "--out", "{tmp}/out"], 2, ["sets no key", "disks"], "out"),
+    "resume and force": ({"c.toml": TINY}, ["strata", "{tmp}/c.toml", "--out", "{tmp}/out", "--resume", "--force"],
+                         2, ["exclude each other"], "out"),
+    "out is a file": ({"c.toml": TINY, "out": "x"}, ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                      ["out", "is a file, not a folder"], None),
+    "checkpoint.json not JSON": ({"c.toml": TINY, "out/checkpoint.json": "{interval: 3"},
+                                 ["strata", "{tmp}/c.toml", "--out", "{tmp}/out", "--resume"], 2,
+                                 ["checkpoint.json is damaged (not JSON"], None),
+    "checkpoint.json keys missing": ({"c.toml": TINY, "out/checkpoint.json": '{"interval": 3}'},
+                                     ["strata", "{tmp}/c.toml", "--out", "{tmp}/out", "--resume"], 2,
+                                     ["checkpoint.json is damaged", "'restart'"], None),
+    "checkpoint restart gone": ({"c.toml": TINY, "out/checkpoint.json": json.dumps(
+        {"interval": 3, "time": 0.03, "rows": 4, "restart": "checkpoint.3.restart"})},
+        ["strata", "{tmp}/c.toml", "--out", "{tmp}/out", "--resume"], 2,
+        ["checkpoint.3.restart, which is not in"], None),
+    "report on a missing folder": ({}, ["report", "{tmp}/gone"], 2, ["gone is not a folder"], "gone"),
+    "report on a folder without run.json": ({"run": None}, ["report", "{tmp}/run"], 2, ["has no run.json"], None),
+    "report with CONFIG on an empty folder": ({"c.toml": TINY, "run": None},
+                                              ["report", "{tmp}/c.toml", "--out", "{tmp}/run"], 2,
+                                              ["holds no series.h5"], None),
+    "report with CONFIG on a missing folder": ({"c.toml": TINY}, ["report", "{tmp}/c.toml", "--out", "{tmp}/gone"], 2,
+                                               ["--out", "gone is not a folder"], "gone"),
+    "ring out is a file": ({"loads.csv": LOADS, "out": "x"}, ["ring", "{tmp}/loads.csv", "--out", "{tmp}/out"], 2,
+                           ["--out", "is a file, not a folder"], None),
+    "ring out below a file": ({"loads.csv": LOADS, "f": "x"}, ["ring", "{tmp}/loads.csv", "--out", "{tmp}/f/out"], 2,
+                              ["Not a directory", "f"], None),
+    "ring loads missing": ({}, ["ring", "{tmp}/none.csv", "--out", "{tmp}/out"], 2, ["none.csv"], "out"),
+    "ring loads a folder": ({"l": None}, ["ring", "{tmp}/l", "--out", "{tmp}/out"], 2, ["is a directory"], "out"),
+    "ring CSV cell not a number": ({"loads.csv": TEXT_LOADS}, ["ring", "{tmp}/loads.csv", "--out", "{tmp}/out"], 2,
+                                   [f"loads.csv, line {TEXT_LINE}: pressure_kPa = 'abc' is not a number"], "out"),
+    "ring negative pressure": ({"loads.csv": _loads_negative()}, ["ring", "{tmp}/loads.csv", "--out", "{tmp}/out"], 2,
+                               ["pressure_kPa = -5 is out of range: must be >= 0 kPa"], "out"),
+    "ring TOML syntax": ({"loads.csv": LOADS, "r.toml": "[joints\n"},
+                         ["ring", "{tmp}/loads.csv", "--config", "{tmp}/r.toml", "--out", "{tmp}/out"], 2,
+                         ["r.toml: not valid TOML"], "out"),
+    "ring config a folder": ({"loads.csv": LOADS, "r": None},
+                             ["ring", "{tmp}/loads.csv", "--config", "{tmp}/r", "--out", "{tmp}/out"], 2,
+                             ["is a directory"], "out"),
+    "plan ranks 0": ({"c.toml": TINY}, ["plan", "{tmp}/c.toml", "--ranks", "0"], 2, ["--ranks = 0"], None),
+    "config FILE out of range": ({"c.toml": TINY.replace("interval_s = 0.01", "interval_s = -1")},
+                                 ["config", "{tmp}/c.toml"], 2, ["coupling.interval_s = -1 is out of range"], None),
+    "repair without a series": ({"run": None}, ["repair", "{tmp}/run"], 2, ["holds no series.h5"], None),
+    "sweep unknown case": ({"c.toml": TINY, "s.toml": 'base = "c.toml"\n[[case]]\nname = "a"\n'},
+                           ["sweep", "{tmp}/s.toml", "--out", "{tmp}/out", "--case", "b"], 2,
+                           ["--case b: no such case; the cases are a"], "out"),
+    "sweep damaged sweep.json": ({"c.toml": TINY, "s.toml": 'base = "c.toml"\n[[case]]\nname = "a"\n',
+                                  "out/sweep.json": "{"}, ["sweep", "{tmp}/s.toml", "--out", "{tmp}/out"], 2,
+                                 ["sweep.json is damaged"], None),
+    "sweep case unsized": ({"e.toml": "[coupling]\nduration_s = 0.1\n",
+                            "s.toml": 'base = "e.toml"\n[[case]]\nname = "a"\n'},
+                           ["sweep", "{tmp}/s.toml", "--out", "{tmp}/out"], 2, ["case 'a'", "sets no key"], "out"),
+    "calibrate bad stresses": ({"c.toml": TINY}, ["calibrate", "{tmp}/c.toml", "--stresses-kpa", "1", "-2",
+                                                  "--out", "{tmp}/out"], 2, ["--stresses-kpa"], "out"),
+}
+
+
+def _make(tmp: pathlib.Path, files: dict) -> None:
+    for name, text in files.items():
+        path = tmp / name
+        if text is None:
+            path.mkdir(parents=True, exist_ok=True)
+        else:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            path.write_text(text)
+
+
+def _nothing_half_written(tmp: pathlib.Path) -> None:
+    for path in tmp.rglob("*"):
+        assert not path.name.endswith(".partial"), f"temporary file left: {path}"
+        assert path.name != "cavein.lock", f"lock left: {path}"
+        if path.suffix == ".json" and path.name not in ("checkpoint.json", "sweep.json"):
+            json.loads(path.read_text())  # whole (the damaged inputs above are the test's own)
+
+
+def test_the_catalogue_has_thirty_cases_here():
+    assert len(CASES) >= 30
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_a_bad_input_gives_one_line_its_exit_code_and_no_half_output(name, tmp_path, capsys):
+    files, argv, code, texts, not_made = CASES[name]
+    _make(tmp_path, files)
+    argv = [word.replace("{tmp}", str(tmp_path)) for word in argv]
+    assert main(argv) == code
+    err = capsys.readouterr().err
+    for text in texts:
+        assert text in err, f"{text!r} not in {err!r}"
+    assert "Traceback" not in err
+    if argv:
+        assert len([line for line in err.splitlines() if line.strip()]) == 1, err
+    if not_made is not None:
+        assert not (tmp_path / not_made).exists()
+    _nothing_half_written(tmp_path)
+
+
+def test_every_writing_command_takes_out_and_quiet_with_the_same_default():
+    from coupling.cli import build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices
+    writers = {"run", "strata", "sweep", "calibrate", "ring", "demo", "report"}
+    for name in writers:
+        options = {o for action in commands[name]._actions for o in action.option_strings}
+        assert {"--out", "--quiet"} <= options, name
+        out = next(a for a in commands[name]._actions if "--out" in a.option_strings)
+        assert not out.required, name
+        if name not in ("demo", "report"):
+            assert "runs/<" in out.help, (name, out.help)
+
+
+def _fake_result(folder: pathlib.Path):
+    folder.mkdir(parents=True, exist_ok=True)
+    summary = folder / "summary.json"
+    summary.write_text(json.dumps({"key_moments": [], "inrush": {"final_mass_kg_per_m": 0.5}, "impacts_kpa": [],
+                                   "ring": None}))
+
+    class Result:
+        pass
+
+    result = Result()
+    result.summary = summary
+    return result
+
+
+def test_a_failed_sweep_case_is_recorded_and_the_sweep_goes_on_then_finished_cases_are_skipped(
+        tmp_path, monkeypatch, capsys):
+    from coupling.leakage.run import RunStopped
+    from coupling.study import sweep as sweep_module
+
+    (tmp_path / "c.toml").write_text(TINY)
+    (tmp_path / "s.toml").write_text('base = "c.toml"\n' + "".join(
+        f'[[case]]\nname = "{n}"\nset = {{ "coupling.soil" = "{s}" }}\n' for n, s in (("a", "A"), ("bad", "B"),
+                                                                                     ("c", "C"))))
+    ran = []
+
+    def fake_run_study(config, folder, **options):
+        ran.append(folder.name)
+        if folder.name == "bad":
+            raise RunStopped("a disk moves at 99 m/s")
+        return _fake_result(folder)
+
+    monkeypatch.setattr(sweep_module, "run_study", fake_run_study)
+    out = tmp_path / "out"
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--quiet"]) == 3
+    assert ran == ["a", "bad", "c"]
+    record = json.loads((out / "sweep.json").read_text())
+    assert [row["name"] for row in record["cases"]] == ["a", "c"]
+    assert [row["name"] for row in record["failed"]] == ["bad"] and "99 m/s" in record["failed"][0]["error"]
+    assert "case bad failed" in capsys.readouterr().err
+    # Again: the finished cases are skipped, the failed one is tried again.
+    ran.clear()
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--quiet"]) == 3
+    assert ran == ["bad"]
+    # --case runs the one named; a changed override makes a finished case run again.
+    ran.clear()
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--quiet", "--case", "a"]) == 3
+    assert ran == []
+    (tmp_path / "s.toml").write_text((tmp_path / "s.toml").read_text().replace('"A"', '"D"'))
+    assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--quiet", "--case", "a"]) == 3
+    assert ran == ["a"]
+    _nothing_half_written(tmp_path)
