@@ -35,7 +35,7 @@ def run(args: argparse.Namespace) -> int:
         args.out = Path("runs") / Path(args.loads).stem
     try:
         config = read_config(args.config) if args.config else RingConfig()
-        table = LoadTable.read_csv(args.loads)
+        table = LoadTable.read_csv(args.loads, negative_pressure=config.loading.negative_pressure)
         model = RingModel(config)
         _writable_folder(Path(args.out))  # before the analysis, not after it
     except (ValueError, OSError) as exc:

@@ -244,12 +244,16 @@ class Loading:
     pressure acts normal to the surface it wets whatever the surface's
     rotation. ``water = False`` leaves the table's pore pressure out (the ring
     then carries the effective earth pressure alone, as before issue 17).
+    ``negative_pressure = True`` lets a load table give negative earth pressures
+    (pulls), for checks against closed forms; earth pressure never pulls, so a
+    negative value is refused by default.
     """
 
     follower: bool = True
     self_weight: bool = False
     gravity: float = 9.81
     water: bool = True
+    negative_pressure: bool = False
 
 
 @dataclass(frozen=True)

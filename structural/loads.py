@@ -128,9 +128,11 @@ class LoadTable:
     states: tuple[LoadState, ...]
 
     @classmethod
-    def read_csv(cls, path) -> "LoadTable":
+    def read_csv(cls, path, negative_pressure: bool = False) -> "LoadTable":
         """Read ``moment,angle_deg,pressure_kPa`` rows (12 angles a moment), with the optional
-        columns ``water_kPa`` (pore pressure on the extrados) and ``bedding`` (0 to 1)."""
+        columns ``water_kPa`` (pore pressure on the extrados) and ``bedding`` (0 to 1).
+        A negative ``pressure_kPa`` is refused unless ``negative_pressure`` (the ring config's
+        ``[loading] negative_pressure``)."""
         path = Path(path)
         if path.is_dir():
             raise ValueError(f"{path}: is a directory, not a load table (CSV)")
@@ -151,11 +153,12 @@ class LoadTable:
                              _cell(path, line, r, "pressure_kPa"),
                              _cell(path, line, r, "water_kPa") if water else 0.0,
                              _cell(path, line, r, "bedding") if bedding else 1.0))
-        return cls.from_rows(rows, source=str(path))
+        return cls.from_rows(rows, source=str(path), negative_pressure=negative_pressure)
 
     @classmethod
-    def from_rows(cls, rows, source: str = "load table") -> "LoadTable":
-        """Rows of ``(moment, angle_deg, pressure_kPa[, water_kPa[, bedding]])``."""
+    def from_rows(cls, rows, source: str = "load table", negative_pressure: bool = False) -> "LoadTable":
+        """Rows of ``(moment, angle_deg, pressure_kPa[, water_kPa[, bedding]])``; a negative
+        pressure is refused unless ``negative_pressure``."""
         moments: dict[int, dict[float, tuple]] = {}
         for row in rows:
             m, a, p, *rest = row
@@ -165,10 +168,12 @@ class LoadTable:
             key = float(np.mod(a, 360.0))
             if key in moments[m]:
                 raise ValueError(f"{source}: moment {m} gives angle_deg {a} twice")
-            if not p >= 0:
+            if not (p >= 0 or negative_pressure):
                 # Earth pressure on the extrados pushes: a pull would need soil bonded to the lining.
                 raise ValueError(f"{source}: moment {m}, angle_deg {a}: pressure_kPa = {p:g} is out of range: "
-                                 "must be >= 0 kPa (earth pressure pushes on the ring; the soil holds no tension)")
+                                 "must be >= 0 kPa (earth pressure pushes on the ring; the soil holds no tension; "
+                                 "[loading] negative_pressure = true in the ring config allows it, for "
+                                 "checks against closed forms)")
             moments[m][key] = (p, w, b)
         if not moments:
             raise ValueError(f"{source}: no load rows")

@@ -59,7 +59,8 @@ KEYS = {
     "soil": {"springs": ("springs", None), "young_modulus_MPa": ("young_modulus", MPA),
              "poisson_ratio": ("poisson_ratio", None), "modulus_MPa_per_m": ("modulus", MPA)},
     "loading": {"follower": ("follower", None), "self_weight": ("self_weight", None),
-                "gravity_m_s2": ("gravity", 1.0), "water": ("water", None)},
+                "gravity_m_s2": ("gravity", 1.0), "water": ("water", None),
+                "negative_pressure": ("negative_pressure", None)},
     "solver": {
         "elements": ("elements", None), "load_steps": ("load_steps", None),
         "max_iterations": ("max_iterations", None), "tolerance": ("tolerance", None),

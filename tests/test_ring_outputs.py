@@ -30,6 +30,9 @@ springs = false
 
 [lining]
 section = "elastic"
+
+[loading]
+negative_pressure = true  # the cos 2 theta load pulls where it is negative
 """
 P2_KPA = 0.005  # small enough to stay linear: the convergence is 0.4 % of the radius
 
