@@ -212,15 +212,35 @@ def _config(args: argparse.Namespace) -> int:
     parts = [(cls, getattr(study.run.strata, cls.SECTION.removeprefix("strata."))) for cls in STRATA_SECTIONS]
     parts += [(CouplingSettings, study.run.coupling), (MomentSettings, study.moments), (ReportSettings, study.report)]
     rows = [row for cls, instance in parts for row in describe_keys(cls, instance)]
+    rows += _ring_rows(study.ring, given=args.config is not None)
     header = {"key": "key", "value": "value" if args.config is not None else "value (defaults)", "unit": "unit",
               "default": "default", "allowed": "allowed"}
     widths = {name: max(len(header[name]), *(len(row[name]) for row in rows)) for name in ("key", "value", "unit",
                                                                                         "default")}
     for row in [header] + rows:
         print("  ".join(row[name].ljust(widths[name]) for name in widths) + "  " + row["allowed"])
-    print(f"{len(rows)} keys; [ring.*]: the ring's keys (structural.tomlconfig), checked when read"
-          + (f"; {args.config} is valid" if args.config is not None else ""))
+    print(f"{len(rows)} keys; the ring's ranges ('checked when read') are in structural/config.py, its "
+          "[ring.layout] keys in structural/tomlconfig.py" + (f"; {args.config} is valid" if args.config is not None
+                                                              else ""))
     return 0
+
+
+def _ring_rows(ring, given: bool) -> list[dict[str, str]]:
+    """The ``[ring.*]`` keys of ``cavein config``: unit and default from the ring's key table."""
+    from coupling.config.tomlio import in_key_unit, key_unit, value_text
+    from structural.config import RingConfig
+    from structural.tomlconfig import CLASSES, KEYS
+
+    defaults, rows = RingConfig(), []
+    for section in CLASSES:
+        for toml, (field, factor) in KEYS[section].items():
+            factor = None if factor == 1.0 else factor
+            row = {"key": f"ring.{section}.{toml}", "unit": key_unit(toml) or "-",
+                   "default": value_text(in_key_unit(getattr(getattr(defaults, section), field), factor)),
+                   "allowed": "checked when read"}
+            row["value"] = value_text(in_key_unit(getattr(getattr(ring, section), field), factor))
+            rows.append(row)
+    return rows
 
 
 def _plan(args: argparse.Namespace) -> int:

@@ -107,6 +107,13 @@ def _build(section: str, table: dict):
         return cls(**kwargs)
     except (ValueError, TypeError) as exc:
         msg = str(exc)
+        # "section.field must be X, got SI": the key as written, with the value as written.
+        for key, (field, _) in KEYS[section].items():
+            found = re.fullmatch(rf"{section}\.{field} must be (.*), got .*", msg, flags=re.S)
+            if found and key in table:
+                raise ValueError(f"{section}.{key} = {_written(table[key])} is out of range: must be "
+                                 f"{found.group(1)}" + ("" if KEYS[section][key][1] in (None, 1.0) else
+                                                       f" (checked in SI: {section}.{field})")) from None
         for key, (field, _) in KEYS[section].items():
             if key == field:
                 continue
@@ -114,6 +121,14 @@ def _build(section: str, table: dict):
         if f"{section}." not in msg:
             msg = f"[{section}]: {msg}"
         raise ValueError(msg) from None
+
+
+def _written(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    return repr(value) if isinstance(value, str) else str(value)
 
 
 def _layout(table: dict) -> Layout:

@@ -170,3 +170,57 @@ def test_contacts_dump_local_holds_ids_forces_and_the_bonded_flag(tmp_path):
     empty = ContactNetwork(i=[], j=[], fn=[], fs=[], bonded=[], xi=[], yi=[], xj=[], yj=[])
     (frame,) = parse_dump_local(write_contacts_dump(tmp_path / "e.dump", empty, (0, 1, 0, 1), 0))
     assert frame["columns"]["fn"].size == 0
+
+
+def _ranged_keys():
+    import dataclasses
+
+    from coupling.config.moments import MomentSettings
+    from coupling.config.run import CouplingSettings
+    from coupling.config.strata import STRATA_SECTIONS
+    from coupling.config.study import ReportSettings
+    from coupling.config.tomlio import ALLOWED, TOML
+
+    for cls in (*STRATA_SECTIONS, CouplingSettings, MomentSettings, ReportSettings):
+        for item in dataclasses.fields(cls):
+            allowed = item.metadata.get(ALLOWED)
+            if allowed is not None and not allowed.boolean:
+                yield cls, item.metadata[TOML], allowed
+
+
+@pytest.mark.parametrize("cls, key, allowed", list(_ranged_keys()),
+                         ids=[f"{c.SECTION}.{k}" for c, k, _ in _ranged_keys()])
+def test_every_key_out_of_its_range_is_named_with_the_value_as_written(cls, key, allowed):
+    from coupling.config.study import study_config_from_toml
+    from coupling.config.tomlio import value_text
+
+    if allowed.words:
+        bad = "nonsense"
+    elif allowed.low is not None:
+        bad = allowed.low - 1 if allowed.integer or allowed.ends[0] == "[" else allowed.low
+        bad = [bad] if allowed.sequence else bad
+    else:
+        pytest.skip(f"{key}: no bound of its own (checked against other keys)")
+    document: dict = {}
+    table = document
+    for part in cls.SECTION.split("."):
+        table = table.setdefault(part, {})
+    table[key] = bad
+    with pytest.raises(ValueError) as error:
+        study_config_from_toml(document)
+    assert f"{cls.SECTION}.{key} = {value_text(bad)} is out of range: must be" in str(error.value)
+
+
+def test_cavein_config_prints_every_key_with_its_unit_default_and_range(capsys):
+    from coupling.config.tomlio import describe_keys
+
+    assert main(["config", str(REPO / "examples" / "tiny.toml")]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    printed = {line.split()[0]: line for line in lines[1:-1]}
+    for cls, key, allowed in _ranged_keys():
+        (row,) = [r for r in describe_keys(cls) if r["key"] == f"{cls.SECTION}.{key}"]
+        line = printed[row["key"]]
+        assert line.rstrip().endswith(row["allowed"]) and f" {row['unit']} " in line and f" {row['default']} " in line
+    # The file's values, in the key's unit: tiny.toml's cell_mm = 10 (the default is 20).
+    assert printed["coupling.cell_mm"].split()[1:4] == ["10", "mm", "20"]
+    assert printed["ring.geometry.thickness_mm"].split()[1:4] == ["7", "mm", "7"]

@@ -27,8 +27,10 @@ from typing import Any
 TOML, FACTOR, ALLOWED = "toml key", "factor to SI", "allowed"
 
 #: The unit of a key, read off the end of its name (longest first); no suffix: a pure number.
-UNIT_SUFFIXES = (("_N_per_m", "N/m"), ("_kg_m3", "kg/m^3"), ("_J_m3", "J/m^3"), ("_m_s", "m/s"),
-                 ("_mm", "mm"), ("_deg", "deg"), ("_kpa", "kPa"), ("_Pa", "Pa"), ("_N", "N"), ("_s", "s"))
+UNIT_SUFFIXES = (("_MPa_per_mm", "MPa/mm"), ("_MPa_per_m", "MPa/m"), ("_N_per_mm", "N/mm"), ("_N_per_m", "N/m"),
+                 ("_kg_m3", "kg/m^3"), ("_J_m3", "J/m^3"), ("_m_s2", "m/s^2"), ("_m_s", "m/s"), ("_mm2", "mm^2"),
+                 ("_mm", "mm"), ("_deg", "deg"), ("_kpa", "kPa"), ("_kPa", "kPa"), ("_MPa", "MPa"), ("_Pa", "Pa"),
+                 ("_N", "N"), ("_m", "m"), ("_s", "s"))
 
 
 @dataclass(frozen=True)
