@@ -73,7 +73,7 @@ def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> in
         status = EXIT_USER
         raise
     except OSError as error:
-        status = EXIT_DISK_FULL if is_disk_full(error) else 1
+        status = EXIT_DISK_FULL if is_disk_full(error) else (EXIT_USER if _user_caused(error) else 1)
         raise
     finally:
         try:
