@@ -108,6 +108,19 @@ def sector_of(sector_values, angle_deg) -> np.ndarray:
     return np.asarray(sector_values, dtype=float)[k]
 
 
+def _cell(path: Path, line: int, row: dict, column: str, kind=float):
+    """The number in ``column`` of a CSV row, or a ValueError naming the file, line and column."""
+    text = row.get(column)
+    try:
+        value = kind(text)
+    except (TypeError, ValueError):
+        what = "a whole number" if kind is int else "a number"
+        raise ValueError(f"{path}, line {line}: {column} = {text!r} is not {what}") from None
+    if not np.isfinite(value):
+        raise ValueError(f"{path}, line {line}: {column} = {text!r} is not a finite number")
+    return value
+
+
 @dataclass(frozen=True)
 class LoadTable:
     """Load states in the order they act on the ring."""
@@ -115,26 +128,37 @@ class LoadTable:
     states: tuple[LoadState, ...]
 
     @classmethod
-    def read_csv(cls, path) -> "LoadTable":
+    def read_csv(cls, path, negative_pressure: bool = False) -> "LoadTable":
         """Read ``moment,angle_deg,pressure_kPa`` rows (12 angles a moment), with the optional
-        columns ``water_kPa`` (pore pressure on the extrados) and ``bedding`` (0 to 1)."""
+        columns ``water_kPa`` (pore pressure on the extrados) and ``bedding`` (0 to 1).
+        A negative ``pressure_kPa`` is refused unless ``negative_pressure`` (the ring config's
+        ``[loading] negative_pressure``)."""
         path = Path(path)
+        if path.is_dir():
+            raise ValueError(f"{path}: is a directory, not a load table (CSV)")
         with path.open(newline="") as fh:
-            reader = csv.DictReader(row for row in fh if not row.lstrip().startswith("#"))
+            # Comment lines dropped; their numbers kept, so that errors name the file's line.
+            lines = [(number, row) for number, row in enumerate(fh, 1) if not row.lstrip().startswith("#")]
+            reader = csv.DictReader(row for _, row in lines)
             need = {"moment", "angle_deg", "pressure_kPa"}
             if reader.fieldnames is None or not need <= set(reader.fieldnames):
                 raise ValueError(f"{path}: load table needs columns moment,angle_deg,pressure_kPa "
                                  f"(optional: {','.join(OPTIONAL_COLUMNS)}), got {reader.fieldnames}")
             water = "water_kPa" in reader.fieldnames
             bedding = "bedding" in reader.fieldnames
-            rows = [(int(r["moment"]), float(r["angle_deg"]), float(r["pressure_kPa"]),
-                     float(r["water_kPa"]) if water else 0.0, float(r["bedding"]) if bedding else 1.0)
-                    for r in reader]
-        return cls.from_rows(rows, source=str(path))
+            rows = []
+            for r in reader:
+                line = lines[reader.line_num - 1][0]
+                rows.append((_cell(path, line, r, "moment", int), _cell(path, line, r, "angle_deg"),
+                             _cell(path, line, r, "pressure_kPa"),
+                             _cell(path, line, r, "water_kPa") if water else 0.0,
+                             _cell(path, line, r, "bedding") if bedding else 1.0))
+        return cls.from_rows(rows, source=str(path), negative_pressure=negative_pressure)
 
     @classmethod
-    def from_rows(cls, rows, source: str = "load table") -> "LoadTable":
-        """Rows of ``(moment, angle_deg, pressure_kPa[, water_kPa[, bedding]])``."""
+    def from_rows(cls, rows, source: str = "load table", negative_pressure: bool = False) -> "LoadTable":
+        """Rows of ``(moment, angle_deg, pressure_kPa[, water_kPa[, bedding]])``; a negative
+        pressure is refused unless ``negative_pressure``."""
         moments: dict[int, dict[float, tuple]] = {}
         for row in rows:
             m, a, p, *rest = row
@@ -144,6 +168,12 @@ class LoadTable:
             key = float(np.mod(a, 360.0))
             if key in moments[m]:
                 raise ValueError(f"{source}: moment {m} gives angle_deg {a} twice")
+            if not (p >= 0 or negative_pressure):
+                # Earth pressure on the extrados pushes: a pull would need soil bonded to the lining.
+                raise ValueError(f"{source}: moment {m}, angle_deg {a}: pressure_kPa = {p:g} is out of range: "
+                                 "must be >= 0 kPa (earth pressure pushes on the ring; the soil holds no tension; "
+                                 "[loading] negative_pressure = true in the ring config allows it, for "
+                                 "checks against closed forms)")
             moments[m][key] = (p, w, b)
         if not moments:
             raise ValueError(f"{source}: no load rows")

@@ -59,7 +59,8 @@ KEYS = {
     "soil": {"springs": ("springs", None), "young_modulus_MPa": ("young_modulus", MPA),
              "poisson_ratio": ("poisson_ratio", None), "modulus_MPa_per_m": ("modulus", MPA)},
     "loading": {"follower": ("follower", None), "self_weight": ("self_weight", None),
-                "gravity_m_s2": ("gravity", 1.0), "water": ("water", None)},
+                "gravity_m_s2": ("gravity", 1.0), "water": ("water", None),
+                "negative_pressure": ("negative_pressure", None)},
     "solver": {
         "elements": ("elements", None), "load_steps": ("load_steps", None),
         "max_iterations": ("max_iterations", None), "tolerance": ("tolerance", None),
@@ -106,6 +107,13 @@ def _build(section: str, table: dict):
         return cls(**kwargs)
     except (ValueError, TypeError) as exc:
         msg = str(exc)
+        # "section.field must be X, got SI": the key as written, with the value as written.
+        for key, (field, _) in KEYS[section].items():
+            found = re.fullmatch(rf"{section}\.{field} must be (.*), got .*", msg, flags=re.S)
+            if found and key in table:
+                raise ValueError(f"{section}.{key} = {_written(table[key])} is out of range: must be "
+                                 f"{found.group(1)}" + ("" if KEYS[section][key][1] in (None, 1.0) else
+                                                       f" (checked in SI: {section}.{field})")) from None
         for key, (field, _) in KEYS[section].items():
             if key == field:
                 continue
@@ -113,6 +121,14 @@ def _build(section: str, table: dict):
         if f"{section}." not in msg:
             msg = f"[{section}]: {msg}"
         raise ValueError(msg) from None
+
+
+def _written(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return f"{value:.10g}"
+    return repr(value) if isinstance(value, str) else str(value)
 
 
 def _layout(table: dict) -> Layout:
@@ -154,8 +170,14 @@ def parse_config(data: dict) -> RingConfig:
 
 def read_config(path) -> RingConfig:
     """Read and validate a ring TOML file."""
-    with Path(path).open("rb") as fh:
-        data = tomllib.load(fh)
+    path = Path(path)
+    if path.is_dir():
+        raise ValueError(f"{path}: is a directory, not a ring config (TOML)")
+    with path.open("rb") as fh:
+        try:
+            data = tomllib.load(fh)
+        except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+            raise ValueError(f"{path}: not valid TOML: {exc}") from None
     try:
         return parse_config(data)
     except ValueError as exc:
