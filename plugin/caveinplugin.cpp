@@ -39,6 +39,16 @@ int find_darcy_fix(void *handle, const char *fix_id, FixDarcyDrag **out)
   return OK;
 }
 
+int find_sector_fix(void *handle, const char *fix_id, FixSectorLoads **out)
+{
+  auto *lmp = static_cast<LAMMPS *>(handle);
+  Fix *fix = lmp->modify->get_fix_by_id(fix_id);
+  if (!fix) return NO_SUCH_FIX;
+  if (strcmp(fix->style, "sector/loads") != 0) return WRONG_STYLE;
+  *out = static_cast<FixSectorLoads *>(fix);
+  return OK;
+}
+
 Pair *linear_contactbond_creator(LAMMPS *lmp)
 {
   return new PairLinearContactBond(lmp);
@@ -100,7 +110,7 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   (*register_style)(&plugin, lmp);
 
   plugin.name = "sector/loads";
-  plugin.info = "cavein: mean and maximum earth pressure on 12 sectors of a tunnel wall, per window";
+  plugin.info = "cavein: earth pressure on 12 sectors of a tunnel wall, sampled: each window's samples, mean, maximum";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &sector_loads_creator;
   (*register_style)(&plugin, lmp);
 
@@ -158,6 +168,25 @@ CAVEIN_EXPORT int cavein_darcy_solid_fraction(void *lmp, const char *fix_id, dou
   if (int status = find_darcy_fix(lmp, fix_id, &fix)) return status;
   if (nx != fix->nx() || ny != fix->ny()) return SIZE_MISMATCH;
   fix->solid_fraction(out);
+  return OK;
+}
+
+// The samples of fix sector/loads `fix_id`'s last complete window: `count` rows of 12
+// sector pressures (Pa) into `out` (room for `capacity` rows, at least the fix's W / N),
+// the step at which the window closed into `step` (-1 before any). The same on every rank.
+// With too small a `capacity`, `count` is set to the rows needed and SIZE_MISMATCH returned.
+CAVEIN_EXPORT int cavein_sector_samples(void *lmp, const char *fix_id, double *out, int capacity,
+                                        int *count, double *step)
+{
+  FixSectorLoads *fix = nullptr;
+  if (int status = find_sector_fix(lmp, fix_id, &fix)) return status;
+  if (capacity < fix->sample_capacity()) {
+    *count = fix->sample_capacity();
+    return SIZE_MISMATCH;
+  }
+  *count = fix->sample_count();
+  *step = (double) fix->closed_at();
+  std::memcpy(out, fix->samples(), sizeof(double) * (size_t) *count * FixSectorLoads::SECTORS);
   return OK;
 }
 

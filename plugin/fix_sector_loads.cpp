@@ -9,6 +9,7 @@
 #include <cmath>
 #include <cstdlib>
 #include <mpi.h>
+#include <utility>
 
 using namespace LAMMPS_NS;
 
@@ -39,7 +40,8 @@ int steps(Error *error, const char *text, const char *what)
 
 // Arguments: ID group sector/loads N W wall-fix-ID cx cy R
 FixSectorLoads::FixSectorLoads(LAMMPS *lmp, int narg, char **arg) :
-    Fix(lmp, narg, arg), window_(1), wall_(nullptr), cx_(0.0), cy_(0.0), radius_(0.0), samples_(0)
+    Fix(lmp, narg, arg), window_(1), capacity_(1), wall_(nullptr), cx_(0.0), cy_(0.0), radius_(0.0),
+    samples_(0), published_count_(0), window_index_(-1), published_step_(-1)
 {
   if (narg != 9)
     error->all(FLERR, "Fix sector/loads: expected fix ID group sector/loads N W wall-fix-ID cx cy R");
@@ -52,10 +54,17 @@ FixSectorLoads::FixSectorLoads(LAMMPS *lmp, int narg, char **arg) :
   cy_ = number(error, arg[7], "cy");
   radius_ = number(error, arg[8], "R");
   if (!(radius_ > 0.0)) error->all(FLERR, "Fix sector/loads: R must be > 0, got {}", arg[8]);
+  capacity_ = window_ / nevery;
   vector_flag = 1;
-  size_vector = 2 * SECTORS;
+  size_vector = 2 * SECTORS + 2;
+  array_flag = 1;
+  size_array_rows = capacity_;
+  size_array_cols = SECTORS;
   global_freq = window_;
   extvector = 0;
+  extarray = 0;
+  current_.assign((size_t) capacity_ * SECTORS, 0.0);
+  published_.assign((size_t) capacity_ * SECTORS, 0.0);
   clear();
   mean_out_.fill(0.0);
   max_out_.fill(0.0);
@@ -94,7 +103,7 @@ void FixSectorLoads::clear()
 // Normal force of the lining on the disks, summed per sector and over all ranks, as a
 // pressure (Pa: N per m of tunnel over the sector's arc). The wall pushes a disk outward;
 // the disk presses the lining inward by the same force.
-void FixSectorLoads::sample(std::array<double, SECTORS> &pressure)
+void FixSectorLoads::sample(double *pressure)
 {
   find_wall();
   std::array<double, SECTORS> local{};
@@ -112,31 +121,52 @@ void FixSectorLoads::sample(std::array<double, SECTORS> &pressure)
     const int k = ((int) std::floor(angle / step + 0.5)) % SECTORS;
     local[k] += (contact[i][1] * dx + contact[i][2] * dy) / r;
   }
-  MPI_Allreduce(local.data(), pressure.data(), SECTORS, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(local.data(), pressure, SECTORS, MPI_DOUBLE, MPI_SUM, world);
   const double arc = radius_ * step;
-  for (double &p : pressure) p /= arc;
+  for (int k = 0; k < SECTORS; ++k) pressure[k] /= arc;
 }
 
 void FixSectorLoads::end_of_step()
 {
-  std::array<double, SECTORS> pressure{};
+  // The window a step belongs to closes at the first multiple of W at or after it. Samples
+  // of another window still held (a run that stopped short of a close, or a step count
+  // reset backwards) are dropped, so a window never holds more than W / N samples.
+  const bigint step = update->ntimestep;
+  const bigint index = (step + window_ - 1) / window_;
+  if (samples_ && index != window_index_) clear();
+  window_index_ = index;
+  double *pressure = current_.data() + (size_t) samples_ * SECTORS;
   sample(pressure);
   for (int k = 0; k < SECTORS; ++k) {
     sum_[k] += pressure[k];
     max_[k] = samples_ ? std::max(max_[k], pressure[k]) : pressure[k];
   }
   ++samples_;
-  if (update->ntimestep % window_ == 0) {
+  if (step % window_ == 0) {
     for (int k = 0; k < SECTORS; ++k) {
       mean_out_[k] = sum_[k] / samples_;
       max_out_[k] = max_[k];
     }
+    std::swap(current_, published_);
+    published_count_ = samples_;
+    published_step_ = step;
     clear();
   }
 }
 
-// 0..11: mean pressure of each sector over the last complete window (Pa); 12..23: maximum.
+// 0..11: mean pressure of each sector over the last complete window (Pa); 12..23: maximum;
+// 24: the window's number of samples; 25: the step at which it closed (-1: none yet).
 double FixSectorLoads::compute_vector(int n)
 {
+  if (n == COUNT) return published_count_;
+  if (n == CLOSED_AT) return (double) published_step_;
   return n < SECTORS ? mean_out_[n] : max_out_[n - SECTORS];
+}
+
+// Row i: the i-th sample of the last complete window, column k: sector k's pressure (Pa);
+// rows past the window's sample count are 0.
+double FixSectorLoads::compute_array(int i, int k)
+{
+  if (i < 0 || i >= published_count_ || k < 0 || k >= SECTORS) return 0.0;
+  return published_[(size_t) i * SECTORS + k];
 }

@@ -53,6 +53,11 @@ class Engine(Protocol):
         inside the DEM run; None where the engine cannot sample (the caller then takes the
         end-of-interval loads for both)."""
 
+    def sector_samples(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """Every sample behind :meth:`sector_statistics`: times (s, from the leak's start) and
+        the pressure (kPa) of each sector at each, one row per sample; None where the engine
+        cannot sample."""
+
     def local_disks(self) -> tuple[np.ndarray, np.ndarray]:
         """IDs and (x, y) positions (m) of the disks this rank holds, as copies."""
 

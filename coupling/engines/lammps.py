@@ -13,7 +13,7 @@ import numpy as np
 
 from coupling.lammps.contacts import bond_counts, force_chains
 from coupling.lammps.decks import deck_folder, run_deck
-from coupling.lammps.plugin import DarcyDragFix
+from coupling.lammps.plugin import DarcyDragFix, sector_samples
 from coupling.flow.water import GAMMA_W
 from coupling.lammps.wall import wall_contacts
 from coupling.strata.bed import model_variables, open_bed
@@ -126,6 +126,18 @@ class LammpsEngine:
         """Mean and maximum pressure (kPa) of each sector over the interval just run."""
         values = np.array([self.lmp.extract_fix("sector_loads", 0, 1, i) for i in range(24)]) / 1e3
         return values[:12], values[12:]
+
+    def sector_samples(self) -> tuple[np.ndarray, np.ndarray]:
+        """Every sample of the interval just run: times (s, from the leak's start, each sample
+        at the end of its step) and the pressure (kPa) of each sector, one row per sample."""
+        closed, pressure = sector_samples(self.lmp, self.library, "sector_loads")
+        step = int(self.lmp.extract_global("ntimestep"))
+        if closed != step:
+            raise RuntimeError(f"fix sector/loads closed its last window at step {closed}, not at this "
+                               f"interval's end (step {step}): intervals must be whole windows")
+        every = loads_every(self.config)
+        steps = step - every * np.arange(len(pressure) - 1, -1, -1)
+        return steps * self.config.timestep, pressure / 1e3
 
     def local_disks(self) -> tuple[np.ndarray, np.ndarray]:
         n = self.lmp.extract_global("nlocal")

@@ -218,6 +218,10 @@ class LiggghtsEngine:
         # LIGGGHTS has no cavein plugin: no sampling inside the run.
         return None
 
+    def sector_samples(self):
+        # Nor a sampled history (the run folder then has no sector_samples.h5).
+        return None
+
     def wall_contacts(self):
         # No run since the last fetch: the fix's rows are in the order of self.atoms.
         force = self.process.fix_array_atom("force_tunnel_wall", 3)

@@ -1,7 +1,9 @@
-"""The bridge to cavein's LAMMPS plugin: find it, load it, and talk to ``fix darcy/drag``.
+"""The bridge to cavein's LAMMPS plugin: find it, load it, and talk to ``fix darcy/drag``
+and ``fix sector/loads``.
 
-The fix holds its pore-pressure grid in C++; Python hands arrays over through three
-``extern "C"`` functions of the plugin (no files, no per-atom Python loop). Pressures are
+``fix darcy/drag`` holds its pore-pressure grid in C++; Python hands arrays over through
+``extern "C"`` functions of the plugin (no files, no per-atom Python loop), and takes the
+samples of ``fix sector/loads`` back the same way (:func:`sector_samples`). Pressures are
 in Pa, lengths in m, forces in N (LAMMPS ``units si``).
 """
 from __future__ import annotations
@@ -79,8 +81,11 @@ def _declare(library: ctypes.CDLL) -> None:
         ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int]
     library.cavein_darcy_set_seepage_factor.argtypes = [
         ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int, ctypes.c_int, ctypes.c_double]
+    library.cavein_sector_samples.argtypes = [ctypes.c_void_p, ctypes.c_char_p, double_p, ctypes.c_int,
+                                              int_p, double_p]
     for function in (library.cavein_darcy_grid, library.cavein_darcy_set_pressure,
-                     library.cavein_darcy_solid_fraction, library.cavein_darcy_set_seepage_factor):
+                     library.cavein_darcy_solid_fraction, library.cavein_darcy_set_seepage_factor,
+                     library.cavein_sector_samples):
         function.restype = ctypes.c_int
 
 
@@ -169,6 +174,49 @@ class DarcyDragFix:
     def atoms_outside(self) -> int:
         """Atoms of the fix group whose centre lay outside the grid at the last step."""
         return int(round(self.lmp.extract_fix(self.fix_id, 0, 1, 2)))
+
+
+def sector_samples(lmp, library: ctypes.CDLL, fix_id: str) -> tuple[int, np.ndarray]:
+    """The samples of ``fix sector/loads`` ``fix_id``'s last complete window: the step at
+    which the window closed (-1 before any) and the sector pressures (Pa), one row of 12 per
+    sample, in the order taken. Call it on every rank (each holds the same copy).
+
+    Examples
+    --------
+    >>> import lammps
+    >>> lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none"])
+    >>> library = load_plugin(lmp)
+    >>> lmp.commands_string('''
+    ... units si
+    ... dimension 2
+    ... atom_style sphere
+    ... region box block 0 1 0 1 -0.5 0.5
+    ... create_box 1 box
+    ... region outside cylinder z 0.5 0.5 0.1 INF INF side out
+    ... fix wall all wall/gran/region granular hooke 1e8 0 tangential linear_history 1e8 0 0.6 region outside contacts
+    ... fix loads all sector/loads 2 10 wall 0.5 0.5 0.1
+    ... run 13''')
+    >>> step, pressure = sector_samples(lmp, library, "loads")
+    >>> step, pressure.shape
+    (10, (5, 12))
+    """
+    count, step = ctypes.c_int(), ctypes.c_double()
+    capacity = 0
+    for _ in range(2):
+        out = np.zeros((capacity, 12), dtype=np.float64)
+        status = library.cavein_sector_samples(lmp.lmp, fix_id.encode(),
+                                               out.ctypes.data_as(ctypes.POINTER(ctypes.c_double)),
+                                               capacity, ctypes.byref(count), ctypes.byref(step))
+        if status == 3:
+            # Asked with no room: the plugin says how many rows the fix can hold (W / N).
+            capacity = count.value
+            continue
+        if status == 1:
+            raise ValueError(f"fix sector/loads: no fix with ID '{fix_id}'")
+        if status == 2:
+            raise ValueError(f"fix '{fix_id}' is not of style sector/loads")
+        return int(step.value), out[:count.value].copy()
+    raise RuntimeError(f"fix sector/loads '{fix_id}': the plugin asked for room twice")
 
 
 def _check(status: int, fix_id: str, **details) -> None:
