@@ -117,6 +117,56 @@ def test_resume_matches_the_uninterrupted_run(open_run, tiny, bed_cache, tmp_pat
     assert a["layer_settlement_m"][6, 0] > 1e-4
 
 
+def test_the_samples_are_the_interval_statistics_and_run_on_across_a_killed_and_resumed_run(
+        open_run, tiny, bed_cache, tmp_path, monkeypatch):
+    from coupling.engines.lammps import loads_every
+    from coupling.leakage import run as leakage_run
+    from coupling.leakage.outputs import read_sector_samples
+
+    _, full = open_run
+    config = with_coupling(tiny, duration=0.1)
+    steps, every = config.steps_per_interval, loads_every(config)
+    a = read_time_series(full / "series.h5")
+    time, interval, pressure = read_sector_samples(full, 10)
+    # One sample every N steps of every interval, at the end of its step, the last on the
+    # interval's end; each interval's mean and maximum are the series row's.
+    assert len(time) == 10 * steps // every
+    np.testing.assert_allclose(np.diff(time), every * config.timestep, rtol=1e-9)
+    for k in range(1, 11):
+        mine = pressure[interval == k]
+        assert time[interval == k][-1] == pytest.approx(a["time_s"][k], rel=1e-12)
+        np.testing.assert_allclose(mine.mean(axis=0), a["sector_pressure_mean_kpa"][k], rtol=1e-12, atol=1e-12)
+        np.testing.assert_array_equal(mine.max(axis=0), a["sector_pressure_max_kpa"][k])
+        # The last sample is the end-of-interval snapshot, the same contacts summed in Python.
+        np.testing.assert_allclose(mine[-1], a["sector_pressure_kpa"][k], rtol=1e-12, atol=1e-12)
+
+    # A run killed in interval 7 (after the checkpoint at 5 and interval 6's samples) ...
+    check = leakage_run._check_speed
+
+    def killed_in_interval_7(engine, config, state):
+        if state.interval == 7:
+            raise leakage_run.RunStopped("killed")
+        check(engine, config, state)
+
+    monkeypatch.setattr(leakage_run, "_check_speed", killed_in_interval_7)
+    with pytest.raises(leakage_run.RunStopped):
+        run_leakage(config, tmp_path, cache=bed_cache, progress=False)
+    assert np.unique(read_time_series(tmp_path / "sector_samples.h5")["interval"]).tolist() == [1, 2, 3, 4, 5, 6]
+    monkeypatch.setattr(leakage_run, "_check_speed", check)
+    # ... and resumed from the checkpoint at 5: interval 6's first samples are dropped and
+    # taken again, with no gap and no duplicate.
+    run_leakage(config, tmp_path, cache=bed_cache, progress=False, resume=True)
+    b_time, b_interval, b_pressure = read_sector_samples(tmp_path, 10)
+    np.testing.assert_array_equal(b_time, time)
+    np.testing.assert_array_equal(b_interval, interval)
+    # Before the checkpoint the same computation; after it the two runs part like members of
+    # an ensemble (see test_resume_matches_the_uninterrupted_run), each interval still its row's.
+    np.testing.assert_array_equal(b_pressure[interval <= 5], pressure[interval <= 5])
+    b = read_time_series(tmp_path / "series.h5")
+    for k in range(6, 11):
+        np.testing.assert_array_equal(b_pressure[b_interval == k].max(axis=0), b["sector_pressure_max_kpa"][k])
+
+
 @pytest.mark.parametrize("text, key", [
     ("[coupling]\nbogus = 1\n", "coupling.bogus"),
     ("[coupling]\ninterval_s = -1\n", "coupling.interval_s"),

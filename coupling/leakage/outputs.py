@@ -2,6 +2,10 @@
 
 ``DIR/series.h5``: one row per coupling interval, flushed each time (SWMR HDF5; a killed
 run leaves every finished row readable); ``DIR/series.csv``: its CSV export at the end.
+``DIR/sector_samples.h5``: every sample of the sector pressures taken inside the DEM run
+(``fix sector/loads``, every few steps), one row per sample, each interval's samples
+flushed as one block after its run, in the same format (no CSV: a run holds 10^5-10^6
+samples); an engine that cannot sample writes none.
 ``DIR/snapshots/``: every ``snapshot_every`` intervals, the cell fields and the contact
 network (one HDF5 file each); ``DIR/vtk/``: the same cell fields as VTK ImageData with a
 ``cells.pvd`` time series for ParaView. LAMMPS writes ``DIR/dumps/atoms.<step>.dump``; the
@@ -19,10 +23,20 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 
 from coupling.geometry.grid import CellGrid
-from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv, write_pvd,
-                             write_vtk_cells)
+from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv,
+                             read_time_series, write_pvd, write_vtk_cells)
 from coupling.output.network import write_network_data
 from structural.angles import SECTORS
+
+
+SAMPLES_FILE = "sector_samples.h5"
+
+
+def sample_columns() -> list[Column]:
+    """Columns of ``sector_samples.h5``: the time of each sample (s, from the leak's start),
+    the coupling interval whose run took it (1 for the first), the 12 sector pressures."""
+    return [Column("sample_time_s", "s"), Column("interval", "1", dtype="int64"),
+            Column("sector_pressure_samples_kpa", "kPa", SECTORS)]
 
 
 def series_columns(layers: int) -> list[Column]:
@@ -56,6 +70,7 @@ class RunOutputs:
     series: TimeSeriesWriter
     snapshots: SnapshotWriter
     vtk_entries: list[tuple[float, str]] = field(default_factory=list)
+    sample_series: TimeSeriesWriter | None = None
 
     @classmethod
     def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None,
@@ -71,7 +86,8 @@ class RunOutputs:
         else:
             series = TimeSeriesWriter.resume(path, rows=resume_rows)
         snapshots = SnapshotWriter(folder / "snapshots", grid)
-        outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots)
+        outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots,
+                      sample_series=_open_samples(folder / SAMPLES_FILE, resume_rows, resume_interval))
         if resume_rows is not None:
             last = resume_rows if resume_interval is None else resume_interval
             snapshots.discard_after(last)
@@ -81,6 +97,13 @@ class RunOutputs:
 
     def row(self, values: dict) -> None:
         self.series.append(values)
+
+    def samples(self, interval: int, time_s, pressure_kpa) -> None:
+        """Append the samples of ``interval`` (times in s, pressures in kPa, one row of 12 each)."""
+        if self.sample_series is None:
+            self.sample_series = TimeSeriesWriter.create(self.folder / SAMPLES_FILE, sample_columns())
+        self.sample_series.extend(dict(sample_time_s=time_s, interval=np.full(len(time_s), interval),
+                                       sector_pressure_samples_kpa=pressure_kpa))
 
     def snapshot(self, index: int, time_s: float, fields: dict[str, np.ndarray], contacts: dict) -> None:
         network = ContactNetwork(**contacts)
@@ -95,7 +118,44 @@ class RunOutputs:
 
     def close(self) -> None:
         self.series.close()
+        if self.sample_series is not None:
+            self.sample_series.close()
         export_csv(self.folder / "series.h5", self.folder / "series.csv")
+
+
+def _open_samples(path: pathlib.Path, resume_rows: int | None, resume_interval: int | None):
+    """The samples file of a resumed run, cut after the samples of ``resume_interval`` (those
+    of later intervals were taken after the checkpoint and are taken again); None for a new
+    run (the file is made at its first samples; a stale one from an earlier run is removed)."""
+    if resume_rows is None:
+        path.unlink(missing_ok=True)
+        return None
+    if not path.is_file():
+        return None
+    intervals = read_time_series(path)["interval"]
+    keep = len(intervals) if resume_interval is None else int(np.searchsorted(intervals, resume_interval, "right"))
+    return TimeSeriesWriter.resume(path, rows=keep)
+
+
+def read_sector_samples(folder: pathlib.Path, intervals: int) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """Times (s), intervals and sector pressures (kPa) of ``DIR/sector_samples.h5``, if it
+    holds intervals 1 to ``intervals`` each whole and in order (then the sampled history is
+    complete up to that interval's series row); None otherwise (no file, a file begun in a
+    resumed run, an engine that did not sample)."""
+    path = pathlib.Path(folder) / SAMPLES_FILE
+    if not path.is_file() or intervals < 1:
+        return None
+    samples = read_time_series(path)
+    interval = samples["interval"]
+    if not len(interval) or np.any(np.diff(interval) < 0) or interval[0] != 1 or interval[-1] < intervals:
+        return None
+    if not np.array_equal(np.unique(interval), np.arange(1, interval[-1] + 1)):
+        return None
+    end = int(np.searchsorted(interval, intervals, "right"))
+    time = samples["sample_time_s"][:end]
+    if np.any(np.diff(time) <= 0):
+        return None
+    return time, interval[:end], samples["sector_pressure_samples_kpa"][:end]
 
 
 def _vtk_entries(folder: pathlib.Path) -> list[tuple[float, str]]:

@@ -210,8 +210,12 @@ def _record(outputs, state: CouplingState, engine, loads, settlement, fields, ex
     counts = engine.bond_counts()
     drag_x, drag_y, outside = engine.drag_totals()
     sampled = engine.sector_statistics() if state.rows > 0 else None
+    samples = engine.sector_samples() if state.interval > 0 else None
     if outputs is None:
         return counts
+    if samples is not None:
+        # Before the row: every row of the series has its samples on disk.
+        outputs.samples(state.interval, *samples)
     # Row 0 is the bed at rest, a snapshot; an engine that cannot sample gives snapshots too.
     mean_kpa, max_kpa = sampled if sampled is not None else (loads.pressure_kpa, loads.pressure_kpa)
     water_kpa, bedding = extrados

@@ -6,8 +6,9 @@ Layout of the file: one resizable dataset per column at the root (scalar columns
 ``format_version``, ``column_order`` (JSON list) and the run metadata.
 
 Robustness: the file is written in HDF5 SWMR mode, in which the library orders its metadata
-writes so that the file on disk is consistent at every instant. A row is written as: grow
-every dataset, write the values, flush, then write ``row_count``, flush. A reader that
+writes so that the file on disk is consistent at every instant. A row (or a block of rows,
+:meth:`TimeSeriesWriter.extend`) is written as: grow every dataset, write the values, flush,
+then write ``row_count``, flush. A reader that
 trusts ``row_count`` therefore sees only complete rows, whether the writer is still running
 or was killed at any moment. Nothing is fsynced per row: a killed process loses nothing
 already flushed (the data is in the OS), a crash of the machine may lose the last rows.
@@ -83,6 +84,18 @@ class Column:
             raise ValueError(f"column {self.name!r} takes numbers, got dtype {array.dtype}")
         if self.dtype == "int64" and not np.all(np.equal(np.mod(array, 1), 0)):
             raise ValueError(f"column {self.name!r} is int64 but got non-integer {value!r}")
+        return array.astype(_DTYPES[self.dtype])
+
+    def block(self, value: Any, rows: int) -> np.ndarray:
+        """``value`` as ``rows`` rows of this column, or a ValueError naming the column."""
+        array = np.asarray(value)
+        if array.shape != self.shape(rows):
+            raise ValueError(f"column {self.name!r} takes shape {self.shape(rows)} for {rows} rows, "
+                             f"got shape {array.shape}")
+        if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+            raise ValueError(f"column {self.name!r} takes numbers, got dtype {array.dtype}")
+        if self.dtype == "int64" and not np.all(np.equal(np.mod(array, 1), 0)):
+            raise ValueError(f"column {self.name!r} is int64 but got non-integer values")
         return array.astype(_DTYPES[self.dtype])
 
 
@@ -178,6 +191,38 @@ class TimeSeriesWriter:
             dataset[n - 1] = checked[name]
         # Row first, count second, each flushed: a reader trusting row_count never sees a
         # row that is not completely on its way to disk.
+        self._file.flush()
+        self._row_count[()] = n
+        self._file.flush()
+        self.rows = n
+
+    def extend(self, values: Mapping[str, Any]) -> None:
+        """Add a block of rows at once, ``values[name]`` holding the same number of rows for
+        every column, flushed as :meth:`append` does: a reader sees the whole block or none of it.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "samples.h5"
+        >>> with TimeSeriesWriter.create(path, [Column("t_s", "s"), Column("p_kpa", "kPa", width=2)]) as out:
+        ...     out.extend({"t_s": [0.1, 0.2, 0.3], "p_kpa": np.ones((3, 2))})
+        >>> read_time_series(path).rows
+        3
+        """
+        missing = sorted(set(self.columns) - set(values))
+        unknown = sorted(set(values) - set(self.columns))
+        if missing or unknown:
+            raise ValueError(f"rows for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
+        rows = {np.shape(value)[0] if np.ndim(value) else 0 for value in values.values()}
+        if len(rows) != 1 or 0 in rows:
+            raise ValueError(f"rows for {self.path.name}: every column takes the same number (>= 1) of rows, "
+                             f"got {sorted(rows)}")
+        m = rows.pop()
+        checked = {name: column.block(values[name], m) for name, column in self.columns.items()}
+        n = self.rows + m
+        for name, dataset in self._datasets.items():
+            dataset.resize(n, axis=0)
+            dataset[self.rows:n] = checked[name]
         self._file.flush()
         self._row_count[()] = n
         self._file.flush()
