@@ -48,6 +48,7 @@ class DynamicResult:
     stopped: bool
     velocity: np.ndarray | None = None
     kinetic: np.ndarray | None = None
+    acceleration: np.ndarray | None = None
 
 
 def mass_matrix(model: RingModel):
@@ -68,11 +69,13 @@ def lowest_bending_frequency(model: RingModel) -> float:
 def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: LoadLevel,
               rise_time: float, duration: float, time_step: float, damping_ratio: float,
               alpha: float = -0.1, on_step: Callable | None = None,
-              measure: Callable | None = None, velocity=None) -> DynamicResult:
+              measure: Callable | None = None, velocity=None, acceleration=None) -> DynamicResult:
     """Integrate from static equilibrium at ``base`` under the impact to ``target``.
 
-    ``velocity`` (full dofs, default at rest) continues a motion from an earlier call; the
-    result's ``velocity`` is the one at its end.
+    ``velocity`` and ``acceleration`` (full dofs, default at rest) continue a motion from an
+    earlier call; the result's ``velocity`` and ``acceleration`` are those at its end. (A
+    continued motion needs both: the first step's trapezoidal velocity update averages the
+    accelerations at its two ends.)
 
     ``measure(u)`` (default: zero) is recorded each step, and so is the kinetic
     energy ``v M v / 2`` (J, the result's ``kinetic``); ``on_step(u, ev, t)``
@@ -84,13 +87,13 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
     lam_of = lambda t: min(t / rise_time, 1.0)
     q = _reduce(model, u)
     v = np.zeros_like(q) if velocity is None else _reduce(model, velocity)
-    a = np.zeros_like(q)
+    a = np.zeros_like(q) if acceleration is None else _reduce(model, acceleration)
     ev = model.evaluate(u, state, base, target, 0.0)
     r0 = ev.residual
     times, hist = [0.0], [measure(u) if measure else 0.0]
     kinetic = [0.5 * float(v @ (M @ v))]
     done = lambda ok, stop, uu: DynamicResult(uu, state, ev, np.array(times), np.array(hist), ok, stop,
-                                              model.T @ v, np.array(kinetic))
+                                              model.T @ v, np.array(kinetic), model.T @ a)
     t, dt = 0.0, time_step
     while t < duration - 1e-12 * duration:
         dt = min(dt, duration - t)

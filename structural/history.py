@@ -2,9 +2,10 @@
 
 The paper loads its ring with a handful of load states; here the ring can also follow every
 sampled state of the DEM history in order. Between two samples the pressures change linearly
-over the time between them (HHT-alpha, :mod:`structural.dynamic`), and the motion (velocity)
-carries over from one segment to the next. The first sample is reached statically. Hinges
-and collapse are watched at every step, as in :func:`structural.sequence.analyse`.
+over the time between them (HHT-alpha, :mod:`structural.dynamic`), and the motion (velocity
+and acceleration) carries over from one segment to the next, so that a history cut into
+segments is integrated as one. The first sample is reached statically. Hinges and collapse
+are watched at every step, as in :func:`structural.sequence.analyse`.
 
 Examples
 --------
@@ -45,16 +46,21 @@ class RingHistory:
     hinges: list
     collapse_time_s: float | None
     collapse_reason: str
+    #: what the loads were (e.g. the strata run's samples or its interval means)
+    loads: str = ""
 
     def write_json(self, path):
         return write_json_atomic(path, asdict(self))
 
 
 def run_history(config: RingConfig, times, pressures_pa, model: RingModel | None = None,
-                water_pa=None, bedding=None) -> RingHistory:
+                water_pa=None, bedding=None, on_sample=None, loads: str = "") -> RingHistory:
     """Follow ``pressures_pa`` (n x 12, Pa, inward positive) at ``times`` (s, increasing);
     optional ``water_pa`` (n x 12, pore pressure on the extrados, Pa; left out if
-    ``loading.water`` is false) and ``bedding`` (n x 12 factors, 0 = soil gone)."""
+    ``loading.water`` is false) and ``bedding`` (n x 12 factors, 0 = soil gone).
+    ``on_sample(k, u, velocity)`` is called once each sample k is reached (displacement and
+    velocity on the full dofs; velocity None at the static first sample); ``loads`` is
+    recorded as the result's description of the loads."""
     times = np.asarray(times, dtype=float)
     pressures = np.asarray(pressures_pa, dtype=float)
     for name, values in (("pressure", pressures), ("water", water_pa), ("bedding", bedding)):
@@ -77,7 +83,9 @@ def run_history(config: RingConfig, times, pressures_pa, model: RingModel | None
     u, state = path.u, path.state
     out_t, out_c, formed = [float(times[0])], [convergence(model.mesh, u) * 1e3], {}
     reason = monitor.reason or ("" if path.completed else "no static equilibrium at the first sample")
-    velocity = None
+    velocity = acceleration = None
+    if on_sample is not None and not reason:
+        on_sample(0, u, velocity)
     for k in range(1, len(times)):
         if reason:
             break
@@ -85,14 +93,16 @@ def run_history(config: RingConfig, times, pressures_pa, model: RingModel | None
         span = float(times[k] - times[k - 1])
         run = integrate(model, u, state, level(k - 1), level(k), span, span,
                         min(sc.time_step, span), sc.damping_ratio, sc.hht_alpha, on_step=monitor,
-                        velocity=velocity)
-        u, state, velocity = run.u, run.state, run.velocity
+                        velocity=velocity, acceleration=acceleration)
+        u, state, velocity, acceleration = run.u, run.state, run.velocity, run.acceleration
         for angle in hinges.plastic[seen:]:
             formed.setdefault(float(angle), float(times[k]))
         out_t.append(float(times[k]))
         out_c.append(convergence(model.mesh, u) * 1e3)
+        if on_sample is not None and run.completed:
+            on_sample(k, u, velocity)
         if not run.completed:
             reason = monitor.reason or "no equilibrium during the load history (singular tangent)"
     collapse = out_t[-1] if reason else None
     return RingHistory(out_t, out_c, [c * ratio for c in out_c],
-                       [[a, t] for a, t in formed.items()], collapse, reason)
+                       [[a, t] for a, t in formed.items()], collapse, reason, loads)

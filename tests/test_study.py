@@ -113,7 +113,7 @@ def test_ring_through_the_whole_history(tiny_study, tmp_path):
     config, out = tiny_study
     history_config = tmp_path / "history.toml"
     history_config.write_text(config.read_text() + "\n[report]\nanimation = false\nring_history = true\n"
-                              "history_stride = 2\n")
+                              "history_stride = 2\nhistory_samples = false\n")
     assert main(["report", str(history_config), "--out", str(out)]) == 0
     history = json.loads((out / "ring" / "history.json").read_text())
     series = read_time_series(out / "series.h5")
@@ -124,3 +124,26 @@ def test_ring_through_the_whole_history(tiny_study, tmp_path):
     first = summary["key_moments"][0]
     assert first["time_s"] == pytest.approx(history["time_s"][0])
     assert history["convergence_mm"][0] == pytest.approx(first["convergence_mm"], rel=1e-6)
+    assert history["loads"] == "interval means"
+
+
+def test_ring_through_the_sampled_history(tiny_study, tmp_path):
+    from coupling.leakage.outputs import read_sector_samples
+    from coupling.study.history_loads import decimate
+
+    config, out = tiny_study
+    history_config = tmp_path / "history.toml"
+    history_config.write_text(config.read_text() + "\n[report]\nanimation = false\nring_history = true\n"
+                              "history_decimation = 400\n")
+    assert main(["report", str(history_config), "--out", str(out)]) == 0
+    history = json.loads((out / "ring" / "history.json").read_text())
+    series = read_time_series(out / "series.h5")
+    time, interval, pressure = read_sector_samples(out, series.rows - 1)
+    kept = decimate(interval, pressure, 400)
+    # The bed at rest, then the kept samples: each interval's end (its series row) among them.
+    assert history["loads"] == "samples, every 400th and each interval's peaks"
+    if history["collapse_time_s"] is None:
+        assert history["time_s"] == pytest.approx([0.0, *time[kept]])
+    else:
+        assert history["time_s"] == pytest.approx([0.0, *time[kept]][:len(history["time_s"])])
+    assert set(np.round(series["time_s"], 12)) <= set(np.round([0.0, *time[kept]], 12))

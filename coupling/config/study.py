@@ -19,7 +19,7 @@ Examples
 >>> study_config_from_toml({"report": {"frames": 3}})
 Traceback (most recent call last):
 ...
-ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride, history_samples, history_decimation
 """
 from __future__ import annotations
 
@@ -40,8 +40,12 @@ class ReportSettings:
 
     ``animation``: a GIF of the erosion from the dumps. ``end_of_run``: also show, and load the
     ring with, the last state of the record after the key moments. ``ring_history``: also drive the ring
-    through the whole sector-load history in time with the dynamic solver (every
-    ``history_stride``-th coupling interval), which the paper could not do.
+    through the whole sector-load history in time with the dynamic solver, which the paper
+    could not do: with ``history_samples`` (and a run folder that holds them,
+    ``sector_samples.h5``) through every sample the DEM took of the loads, or every
+    ``history_decimation``-th of them and always each interval's peak of each sector
+    (:mod:`coupling.study.history_loads`); otherwise through the interval means of every
+    ``history_stride``-th coupling interval.
     """
 
     SECTION: ClassVar[str] = "report"
@@ -50,15 +54,18 @@ class ReportSettings:
     end_of_run: bool = key("end_of_run", None, default=True)
     ring_history: bool = key("ring_history", None, default=False)
     history_stride: int = key("history_stride", None, default=5)
+    history_samples: bool = key("history_samples", None, default=True)
+    history_decimation: int = key("history_decimation", None, default=1)
 
     def __post_init__(self) -> None:
-        for name in ("animation", "end_of_run", "ring_history"):
+        for name in ("animation", "end_of_run", "ring_history", "history_samples"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"{toml_name(ReportSettings, name)} = {getattr(self, name)!r} must be true or false")
-        if not (isinstance(self.history_stride, int) and not isinstance(self.history_stride, bool)
-                and self.history_stride >= 1):
-            raise ValueError(f"{toml_name(ReportSettings, 'history_stride')} = {self.history_stride!r} is out of "
-                             "range: must be a whole number >= 1 (coupling intervals)")
+        for name, unit in (("history_stride", "coupling intervals"), ("history_decimation", "samples")):
+            value = getattr(self, name)
+            if not (isinstance(value, int) and not isinstance(value, bool) and value >= 1):
+                raise ValueError(f"{toml_name(ReportSettings, name)} = {value!r} is out of "
+                                 f"range: must be a whole number >= 1 ({unit})")
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,8 @@ moments in the sector history) -> ring (scikit-fem, rank 0) -> report (rank 0)::
 
     DIR/series.h5, snapshots/, dumps/, vtk/   the leakage run (coupling.leakage.run)
     DIR/ring/loads.csv, ring/ring.json         the sector loads at the key moments, the ring
-    DIR/ring/history.json                      the ring through the whole history (optional)
+    DIR/ring/history.json                      the ring through the whole history (optional:
+                                               every load sample, or the interval means)
     DIR/figures/fig08_*.png|svg ... fig16_*    one figure per figure of the paper
     DIR/summary.json, DIR/report.md            the numbers, and a page that shows them
 
@@ -28,6 +29,7 @@ from coupling.output.atomic import atomic_path
 from coupling.output.series import TimeSeries, read_time_series
 from coupling.report import make_animation, make_figures
 from coupling.report.page import write_report_page
+from coupling.study.history_loads import history_loads
 from coupling.study.summary import build_summary, write_summary
 from structural.angles import SECTOR_ANGLES
 from structural.history import run_history
@@ -159,9 +161,11 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
         ring.write_json(out / "ring" / "ring.json")
     history = None
     if config.report.ring_history:
-        stride = config.report.history_stride
-        history = run_history(config.ring, series["time_s"][::stride], 1e3 * loads["mean"][::stride],
-                              water_pa=1e3 * loads["water"][::stride], bedding=loads["bedding"][::stride])
+        report = config.report
+        record = history_loads(out, series, loads, samples=report.history_samples,
+                               decimation=report.history_decimation, stride=report.history_stride)
+        history = run_history(config.ring, record.time_s, record.pressure_pa, water_pa=record.water_pa,
+                              bedding=record.bedding, loads=record.source)
         history.write_json(out / "ring" / "history.json")
     timings["ring_s"] = time.perf_counter() - started
 
