@@ -89,6 +89,8 @@ def test_report_reruns_with_explicit_moments(tiny_study, tmp_path):
     ("[moments]\nimpacts = -1\n", "moments.impacts"),
     ("[report]\nanimation = \"yes\"\n", "report.animation"),
     ("[report]\nhistory_stride = 0\n", "report.history_stride"),
+    ("[report]\nhistory_decimation = 2.5\n", "report.history_decimation"),
+    ("[report]\nhistory_samples = 1\n", "report.history_samples"),
     ("[ring.joints]\nbolt_stiffness = 1.0\n", "joints.bolt_stiffness"),
     ("[ring]\nconfig_file = \"no_such_ring.toml\"\n", "ring.config_file"),
     ("[ring.geometry]\nthickness_mm = -5.0\n", "thickness"),
