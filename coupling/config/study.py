@@ -19,7 +19,7 @@ Examples
 >>> study_config_from_toml({"report": {"frames": 3}})
 Traceback (most recent call last):
 ...
-ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride, history_samples, history_decimation
 """
 from __future__ import annotations
 
@@ -40,8 +40,12 @@ class ReportSettings:
 
     ``animation``: a GIF of the erosion from the dumps. ``end_of_run``: also show, and load the
     ring with, the last state of the record after the key moments. ``ring_history``: also drive the ring
-    through the whole sector-load history in time with the dynamic solver (every
-    ``history_stride``-th coupling interval), which the paper could not do.
+    through the whole sector-load history in time with the dynamic solver, which the paper
+    could not do: with ``history_samples`` (and a run folder that holds them,
+    ``sector_samples.h5``) through every sample the DEM took of the loads, or every
+    ``history_decimation``-th of them and always each interval's peak of each sector
+    (:mod:`coupling.study.history_loads`); otherwise through the interval means of every
+    ``history_stride``-th coupling interval.
     """
 
     SECTION: ClassVar[str] = "report"
@@ -50,6 +54,8 @@ class ReportSettings:
     end_of_run: bool = key("end_of_run", None, switch(), default=True)
     ring_history: bool = key("ring_history", None, switch(), default=False)
     history_stride: int = key("history_stride", None, whole(1, note="coupling intervals"), default=5)
+    history_samples: bool = key("history_samples", None, switch(), default=True)
+    history_decimation: int = key("history_decimation", None, whole(1, note="samples"), default=1)
 
     def __post_init__(self) -> None:
         check_keys(self)

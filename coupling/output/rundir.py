@@ -25,7 +25,7 @@ from coupling.output.lock import RunLock
 from coupling.output.record import end_session, json_document, read_record, start_session
 
 #: What a run writes in its folder, deleted by ``--force`` (names and glob patterns).
-RUN_OUTPUTS = ("series.h5", "series.csv", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
+RUN_OUTPUTS = ("series.h5", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
                ".checkpoint.*", "snapshots", "dumps", "vtk", "ring", "figures", "summary.json", "report.md",
                "log*.lammps", "run.json", "config.toml")
 #: Any of these means the folder holds a run.

@@ -119,6 +119,18 @@ class Column:
             raise ValueError(f"column {self.name!r} is int64 but got non-integer {value!r}")
         return array.astype(_DTYPES[self.dtype])
 
+    def block(self, value: Any, rows: int) -> np.ndarray:
+        """``value`` as ``rows`` rows of this column, or a ValueError naming the column."""
+        array = np.asarray(value)
+        if array.shape != self.shape(rows):
+            raise ValueError(f"column {self.name!r} takes shape {self.shape(rows)} for {rows} rows, "
+                             f"got shape {array.shape}")
+        if not (np.issubdtype(array.dtype, np.number) or array.dtype == bool):
+            raise ValueError(f"column {self.name!r} takes numbers, got dtype {array.dtype}")
+        if self.dtype == "int64" and not np.all(np.equal(np.mod(array, 1), 0)):
+            raise ValueError(f"column {self.name!r} is int64 but got non-integer values")
+        return array.astype(_DTYPES[self.dtype])
+
 
 @dataclass(frozen=True)
 class TimeSeries:
@@ -216,6 +228,44 @@ class TimeSeriesWriter:
                     dataset[n - 1] = checked[name]
                 # Row first, count second, each flushed: a reader trusting row_count never
                 # sees a row that is not completely on its way to disk.
+                file.flush()
+                file[ROW_COUNT][()] = n
+                file.flush()
+        self.rows = n
+
+    def extend(self, values: Mapping[str, Any]) -> None:
+        """Add a block of rows at once, ``values[name]`` holding the same number of rows for
+        every column, flushed as :meth:`append` does: a reader sees the whole block or none of it.
+
+        Examples
+        --------
+        >>> import tempfile, pathlib
+        >>> path = pathlib.Path(tempfile.mkdtemp()) / "samples.h5"
+        >>> with TimeSeriesWriter.create(path, [Column("t_s", "s"), Column("p_kpa", "kPa", width=2)]) as out:
+        ...     out.extend({"t_s": [0.1, 0.2, 0.3], "p_kpa": np.ones((3, 2))})
+        >>> read_time_series(path).rows
+        3
+        """
+        missing = sorted(set(self.columns) - set(values))
+        unknown = sorted(set(values) - set(self.columns))
+        if missing or unknown:
+            raise ValueError(f"rows for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
+        rows = {np.shape(value)[0] if np.ndim(value) else 0 for value in values.values()}
+        if len(rows) != 1 or 0 in rows:
+            raise ValueError(f"rows for {self.path.name}: every column takes the same number (>= 1) of rows, "
+                             f"got {sorted(rows)}")
+        m = rows.pop()
+        checked = {name: column.block(values[name], m) for name, column in self.columns.items()}
+        if self._closed:
+            raise ValueError(f"{self.path} was closed: no more rows")
+        n = self.rows + m
+        with disk_full_names(self.path):
+            with h5py.File(self.path, "r+", libver="latest", locking=False) as file:
+                file.swmr_mode = True
+                for name in self.columns:
+                    dataset = file[name]
+                    dataset.resize(n, axis=0)
+                    dataset[self.rows:n] = checked[name]
                 file.flush()
                 file[ROW_COUNT][()] = n
                 file.flush()
