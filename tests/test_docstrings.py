@@ -10,7 +10,7 @@ MODULES = ["coupling." + m for m in (
     "flow.darcy", "flow.permeability", "flow.cells",
     "lammps.plugin", "lammps.data_files",
     "output.series", "output.snapshots", "output.vtk", "output.network",
-    "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors",
+    "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors", "strata.geostatic",
     "study.summary", "study.sweep", "report.sweep_figure")]
 MODULES += ["structural"] + ["structural." + m for m in (
     "angles", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
