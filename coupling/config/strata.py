@@ -16,9 +16,10 @@ from typing import ClassVar
 from coupling.config.tomlio import key, read_section, reject_unknown_sections
 from coupling.geometry.tunnel import TunnelGeometry, opening_arc
 
-BED_RECIPE = 3
+BED_RECIPE = 4
 """Version of the bed-building procedure, part of the bed key (3: disk masses and the
-packing's overlap test computed without numpy's CPU-dependent SIMD paths)."""
+packing's overlap test computed without numpy's CPU-dependent SIMD paths; 4: the bed is
+settled as level ground and the tunnel put into it afterwards, :mod:`coupling.strata.bed`)."""
 
 RES_MINIMUM = 10.0
 """Deisman's particle-size check: below this the particle size changes the soil's response."""

@@ -11,6 +11,31 @@ Stage 1 (packing and consolidation, the costly part) does not depend on the bond
 result is also kept in ``<cache>/pack-<key>/`` (``bed.restart``, ``bed.data``, ``pack.json``),
 keyed by everything but the bonds: beds that differ only in their bonds (a calibration or
 a sweep over bond strength) are bonded from the same consolidated packing.
+
+How the tunnel gets into the bed (``lammps_inputs/strata_pack.in``, recipe 4 of
+:data:`coupling.config.strata.BED_RECIPE`). The bed is packed and settled as level ground,
+without the tunnel; then the disks whose centres lie within ``CORE_MARGIN d_min`` of the
+tunnel's radius are deleted, the wall grows (frictionless) from the largest circle clear
+of the rest to its radius, the bed settles again, and stage 2 bonds it at rest.
+
+Why. Beds up to recipe 3 were packed and settled around the fixed wall: the column below
+the tunnel compacted away from the invert while the soil above settled onto the crown, so
+at rest the ring was loaded like a rigid conduit in a settling fill (quick preset: the
+three invert sectors 0.62 kPa against 3.64 at the crown; the soil's vertical resultant on
+the tunnel pointed down, -381 N/m, where level ground would hold it up with the buoyant
+weight of the soil it replaces, gamma' pi R^2 = 164 N/m). Settled first, the bed carries
+its weight geostatically; what the tunnel then takes from it depends only on how the wall
+meets the disks that straddle its line. A servo that lowers the tunnel cannot help: the
+tunnel must end where the config puts it, and moving it back is the elastic reverse of
+the servo. Growing the wall from inside, so that every straddling disk is pushed out, jams
+them against the dense bed below (deleting only centres inside the radius: invert sectors
+13.5 kPa against 3.1 at the crown, resultant +898 N/m); deleting every disk the wall
+would overlap leaves the invert hanging again (margin d_min / 2: -86 N/m). The margin
+0.425 d_min lies between and is where the resultant on the quick preset comes out near the
+buoyant weight (measured at 0.375 d_min: +264 N/m; see the README for the sector loads).
+The 12 sector loads of a single bed still scatter far more than 35 % around the
+geostatic curve on these coarse disks (4 to 9 per sector arc): that is the force-chain
+noise of the packing, not a bias the preparation leaves (README, "The bed at rest").
 """
 from __future__ import annotations
 
@@ -39,6 +64,8 @@ from coupling.strata.sectors import sector_loads
 
 EXPAND_TIME = 0.02      # s: radius growth from the loose cloud to full size
 RELAX_TIME = 0.01       # s: frictionless relaxation in the closed box
+GROW_TIME = 0.05        # s: growth of the tunnel wall to its radius in the consolidated bed
+CORE_MARGIN = 0.425     # x d_min: how far beyond the tunnel's radius disk centres are deleted
 MAX_SETTLE_TIME = 1.0   # s: upper bound on settling under gravity
 SETTLE_SPEED = 1e-3     # m/s: rms speed below which the bed counts as at rest
 STATIC_TIME = 0.3       # s: longest final phase under viscous damping only
@@ -114,6 +141,8 @@ def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
     return dict(model_variables(config), data=loose_data, scale=scale,
                 expand_steps=int(EXPAND_TIME / dt), relax_steps=int(RELAX_TIME / dt),
                 settle_steps=int(MAX_SETTLE_TIME / dt), settle_speed=SETTLE_SPEED,
+                grow_steps=int(GROW_TIME / dt),
+                core_r=config.tunnel_geometry.radius + CORE_MARGIN * config.particles.d_min,
                 out_restart=folder / "bed.restart", out_data=folder / "bed.data")
 
 

@@ -1,10 +1,11 @@
 """A loose, overlap-free cloud of disks in the soil box, to be expanded and settled by LAMMPS.
 
 PFC's way to reach a stated porosity is radius expansion: the number of disks is chosen so
-that their full-size area leaves exactly the target porosity in the soil region (the box
-minus the tunnel); they are placed at a fraction ``scale`` of their size, where random
-placement without overlap is easy, and LAMMPS grows them back to full size in the closed box
-(``lammps_inputs/strata_pack.in``).
+that their full-size area leaves exactly the target porosity in the whole box; they are
+placed at a fraction ``scale`` of their size, where random placement without overlap is
+easy, and LAMMPS grows them back to full size in the closed box
+(``lammps_inputs/strata_pack.in``). The cloud fills the tunnel too: the bed is consolidated as
+level ground and the tunnel is put into it afterwards (:mod:`coupling.strata.bed`).
 """
 from __future__ import annotations
 
@@ -34,8 +35,8 @@ class LooseCloud:
 
 
 def soil_area(config: StrataConfig) -> float:
-    ring = config.tunnel_geometry
-    return config.domain.width * config.domain.height - math.pi * ring.radius ** 2
+    """Area (m^2) the cloud fills: the whole box, the tunnel's place included."""
+    return config.domain.width * config.domain.height
 
 
 def diameters_for_porosity(config: StrataConfig, rng: np.random.Generator) -> np.ndarray:
@@ -65,7 +66,6 @@ def loose_cloud(config: StrataConfig, max_tries: int = 200) -> LooseCloud:
     scale = math.sqrt(INITIAL_AREA_FRACTION / (1.0 - config.particles.target_porosity))
     radii = 0.5 * scale * diameters
     width, height = config.domain.width, config.domain.height
-    ring = config.tunnel_geometry
     cell = 2.0 * radii[0]
     nx, ny = int(width / cell) + 1, int(height / cell) + 1
     buckets: dict[tuple[int, int], list[int]] = {}
@@ -74,8 +74,6 @@ def loose_cloud(config: StrataConfig, max_tries: int = 200) -> LooseCloud:
     for k, r in enumerate(radii):
         for _ in range(max_tries):
             cx, cy = rng.uniform(r, width - r), rng.uniform(r, height - r)
-            if math.hypot(cx - ring.cx, cy - ring.cy) < ring.radius + r:
-                continue
             i, j = int(cx / cell), int(cy / cell)
             neighbours = [m for di in (-1, 0, 1) for dj in (-1, 0, 1)
                           for m in buckets.get((i + di, j + dj), ())]
