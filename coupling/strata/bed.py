@@ -22,20 +22,21 @@ Why. Beds up to recipe 3 were packed and settled around the fixed wall: the colu
 the tunnel compacted away from the invert while the soil above settled onto the crown, so
 at rest the ring was loaded like a rigid conduit in a settling fill (quick preset: the
 three invert sectors 0.62 kPa against 3.64 at the crown; the soil's vertical resultant on
-the tunnel pointed down, -381 N/m, where level ground would hold it up with the buoyant
+the tunnel, summed from the sector normal loads, pointed down, -381 N/m, where level ground
+would hold it up with the buoyant
 weight of the soil it replaces, gamma' pi R^2 = 164 N/m). Settled first, the bed carries
 its weight geostatically; what the tunnel then takes from it depends only on how the wall
 meets the disks that straddle its line. A servo that lowers the tunnel cannot help: the
 tunnel must end where the config puts it, and moving it back is the elastic reverse of
 the servo. Growing the wall from inside, so that every straddling disk is pushed out, jams
-them against the dense bed below (deleting only centres inside the radius: invert sectors
-13.5 kPa against 3.1 at the crown, resultant +898 N/m); deleting every disk the wall
-would overlap leaves the invert hanging again (margin d_min / 2: -86 N/m). The margin
-0.425 d_min lies between and is where the resultant on the quick preset comes out near the
-buoyant weight (measured at 0.375 d_min: +264 N/m; see the README for the sector loads).
-The 12 sector loads of a single bed still scatter far more than 35 % around the
-geostatic curve on these coarse disks (4 to 9 per sector arc): that is the force-chain
-noise of the packing, not a bias the preparation leaves (README, "The bed at rest").
+them against the dense bed below (deleting only the centres inside the radius: invert
+sectors 13.5 kPa against 3.1 at the crown, resultant +898 N/m); deleting every disk within
+d_min / 2 beyond it leaves the invert hanging again (-86 N/m). The margin is therefore a
+setting, not a law: 0.375 d_min gave +264 N/m (invert over crown 1.56), 0.425 d_min +26
+N/m (0.76), each on one quick bed, and 0.425 is kept, the side that does not overload the
+invert. The 12 sector loads of a single bed still scatter far more than 35 % around the
+geostatic curve on these coarse disks (4 to 9 per sector arc): the force-chain noise of one
+packing, which no choice of the margin removes (README, "The bed at rest").
 """
 from __future__ import annotations
 
