@@ -58,6 +58,9 @@ def test_quick_preset_starts_and_reports(tmp_path, bed_cache):
     assert series.rows == 4 and np.all(np.isfinite(series["sector_pressure_kpa"]))
     summary = json.loads(result.summary.read_text())
     assert summary["key_moments"][0]["kind"] == "leak_start" and summary["ring"] is not None
+    # The report opens with the bed's loads at rest against the geostatic pressure (Fig. 6).
+    assert result.figures[0].number == 6 and result.figures[0].png.is_file()
+    assert f"figures/{result.figures[0].png.name}" in result.report.read_text()
 
 
 @pytest.mark.long

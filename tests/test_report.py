@@ -83,8 +83,8 @@ def figures(run_dir, moments, ring, tmp_path_factory):
     return make_figures(run_dir, moments, ring, tmp_path_factory.mktemp("figures"))
 
 
-def test_every_figure_8_to_16_is_a_sensible_png_with_an_svg(figures):
-    assert [f.number for f in figures] == list(range(8, 17))
+def test_every_figure_6_and_8_to_16_is_a_sensible_png_with_an_svg(figures):
+    assert [f.number for f in figures] == [6] + list(range(8, 17))
     for figure in figures:
         assert isinstance(figure, Figure) and figure.title
         with Image.open(figure.png) as image:
@@ -101,8 +101,40 @@ def test_every_figure_8_to_16_is_a_sensible_png_with_an_svg(figures):
 def test_without_a_ring_figures_14_to_16_are_skipped_and_said_so(run_dir, moments, tmp_path, caplog):
     with caplog.at_level(logging.WARNING, logger="coupling.report.figures"):
         figures = make_figures(run_dir, moments[:1], None, tmp_path)
-    assert [f.number for f in figures] == list(range(8, 14))
+    assert [f.number for f in figures] == [6] + list(range(8, 14))
     assert "figures 14-16" in caplog.text and "skipped" in caplog.text
+
+
+def test_at_rest_figure_shows_the_beds_loads_against_its_geostatic_pressure(run, bed_cache):
+    from coupling.report.at_rest import at_rest_reference
+    from coupling.strata.bed import build_bed
+    from coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
+
+    # The run carries the loads of the bed it started from, measured at rest.
+    bed = build_bed(run.strata, bed_cache)
+    loads, reference, numbers = at_rest_reference(run, 30.0)
+    np.testing.assert_array_equal(loads, bed.sector_pressure_kpa)
+    assert numbers["k0"] == pytest.approx(0.5)
+    expected = geostatic_pressure_kpa(run.strata.tunnel_geometry, bed.surface,
+                                      buoyant_unit_weight(bed.porosity, run.strata.particles.density),
+                                      at_rest_coefficient(30.0))
+    np.testing.assert_allclose(reference, expected, rtol=1e-12)
+
+
+def test_a_run_without_a_bed_record_skips_figure_6_and_says_so(run_dir, moments, tmp_path, caplog):
+    import shutil
+
+    import h5py
+
+    # A run from before the series carried its bed: the attribute gone, nothing else changed.
+    copy = tmp_path / "run"
+    shutil.copytree(run_dir, copy)
+    with h5py.File(copy / "series.h5", "r+") as file:
+        del file.attrs["bed"]
+    with caplog.at_level(logging.WARNING, logger="coupling.report.figures"):
+        figures = make_figures(copy, moments[:1], None, tmp_path / "figures")
+    assert [f.number for f in figures] == list(range(8, 14))
+    assert "figure 6" in caplog.text
 
 
 def test_dump_times_fall_on_the_snapshot_times(run):

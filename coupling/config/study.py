@@ -19,7 +19,7 @@ Examples
 >>> study_config_from_toml({"report": {"frames": 3}})
 Traceback (most recent call last):
 ...
-ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride, friction_angle_deg
 """
 from __future__ import annotations
 
@@ -42,6 +42,10 @@ class ReportSettings:
     ring with, the last state of the record after the key moments. ``ring_history``: also drive the ring
     through the whole sector-load history in time with the dynamic solver (every
     ``history_stride``-th coupling interval), which the paper could not do.
+    ``friction_angle_deg``: the soil's calibrated friction angle (deg), for K0 = 1 - sin(phi)
+    of the geostatic pressure the at-rest loads are drawn against (Fig. 6); the default, 17,
+    is that of disks that roll freely (:mod:`coupling.strata.calibrate`), as in the quick
+    preset; a soil with rolling resistance sets its own (soil B's 37.25 in the model test).
     """
 
     SECTION: ClassVar[str] = "report"
@@ -50,6 +54,7 @@ class ReportSettings:
     end_of_run: bool = key("end_of_run", None, default=True)
     ring_history: bool = key("ring_history", None, default=False)
     history_stride: int = key("history_stride", None, default=5)
+    friction_angle_deg: float = key("friction_angle_deg", default=17.0)
 
     def __post_init__(self) -> None:
         for name in ("animation", "end_of_run", "ring_history"):
@@ -59,6 +64,9 @@ class ReportSettings:
                 and self.history_stride >= 1):
             raise ValueError(f"{toml_name(ReportSettings, 'history_stride')} = {self.history_stride!r} is out of "
                              "range: must be a whole number >= 1 (coupling intervals)")
+        if not 0.0 < self.friction_angle_deg < 90.0:
+            raise ValueError(f"{toml_name(ReportSettings, 'friction_angle_deg')} = {self.friction_angle_deg!r} is out "
+                             "of range: must be in (0, 90) degrees")
 
 
 @dataclass(frozen=True)

@@ -59,12 +59,19 @@ class RunOutputs:
 
     @classmethod
     def open(cls, folder: pathlib.Path, config, grid: CellGrid, layer_heights, resume_rows: int | None = None,
-             resume_interval: int | None = None):
+             resume_interval: int | None = None, bed=None):
         """Create the outputs, or reopen them to resume after ``resume_rows`` series rows and
-        ``resume_interval`` intervals (snapshots of later intervals are dropped)."""
+        ``resume_interval`` intervals (snapshots of later intervals are dropped).
+
+        ``bed`` (a :class:`coupling.strata.bed.Bed`) puts what was measured of the bed at rest
+        into the metadata as ``bed``: its key, porosity, surface (m) and sector loads (kPa).
+        """
         folder = pathlib.Path(folder)
         metadata = {"config": json.loads(json.dumps(asdict(config), default=str)),
                     "layer_heights_m": list(layer_heights), "software": software_versions()}
+        if bed is not None:
+            metadata["bed"] = {"key": bed.key, "porosity": bed.porosity, "surface_m": bed.surface,
+                               "sector_pressure_kpa": list(bed.sector_pressure_kpa)}
         path = folder / "series.h5"
         if resume_rows is None:
             series = TimeSeriesWriter.create(path, series_columns(len(layer_heights)), metadata)

@@ -99,7 +99,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                   else pick_layers(engine.local_disks(), config.strata, comm))
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.grid, layers.heights, resume_rows=state.rows if resume else None,
-                                     resume_interval=state.interval if resume else None)
+                                     resume_interval=state.interval if resume else None, bed=bed)
         steps = config.steps_per_interval
         total = config.intervals if stop_after is None else min(config.intervals, state.interval + stop_after)
         bar = _progress(total, state.interval, progress and rank == 0)

@@ -1,7 +1,9 @@
-"""``make_figures``: the report's figures, one per figure 8-16 of the paper.
+"""``make_figures``: the report's figures, one per figure 8-16 of the paper, and before them
+Fig. 6, the loads of the bed at rest on the paper's 12 monitoring sectors.
 
-Strata figures (8-13) come from the run folder and the key moments; ring figures (14-16)
-from the ring result, and are skipped (with a logged note) when there is none.
+Fig. 6 comes from the bed record in the run's series (skipped, with a logged note, for a
+run that has none); strata figures (8-13) from the run folder and the key moments; ring
+figures (14-16) from the ring result, and are skipped (with a logged note) when there is none.
 """
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import logging
 import pathlib
 
 from coupling.leakage.moments import KeyMoment
+from coupling.report.at_rest import at_rest_figure
 from coupling.report.loads import history_figure, polar_figure
 from coupling.report.monitoring import monitoring_figure
 from coupling.report.ring import analysed, collapse_figure, deformed_figure, forces_figure
@@ -20,18 +23,25 @@ from structural.config import RingConfig
 log = logging.getLogger(__name__)
 
 
-def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_config=None) -> list[Figure]:
-    """Draw figures 8-16 of the run in ``run_dir`` into ``out_dir``; returns them by number.
+def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_config=None,
+                 friction_angle_deg: float = 17.0) -> list[Figure]:
+    """Draw figures 6 and 8-16 of the run in ``run_dir`` into ``out_dir``; returns them by number.
 
     ``moments``: the key moments (at least one, rows of the run's series); ``ring``: a
     :class:`structural.results.RingResult` over those moments, or None to skip figures
     14-16; ``ring_config``: the ring's :class:`structural.config.RingConfig` (its radius and
-    joints; None: the default ring).
+    joints; None: the default ring); ``friction_angle_deg``: the soil's, for K0 of Fig. 6
+    (``[report] friction_angle_deg``).
     """
     run = RunData.open(run_dir)
     check_moments(moments, run)
+    figures = []
+    if run.bed is None:
+        log.warning("report: the run's series has no bed record: figure 6 (loads at rest) skipped")
+    else:
+        figures.append(save(at_rest_figure(run, friction_angle_deg), out_dir))
     drawers = [strata_figure, porosity_figure, chains_figure, monitoring_figure, history_figure, polar_figure]
-    figures = [save(draw(run, moments), out_dir) for draw in drawers]
+    figures += [save(draw(run, moments), out_dir) for draw in drawers]
     if ring is None or not analysed(ring):
         why = "no ring result" if ring is None else "the ring result has no analysed moment"
         log.warning("report: %s: figures 14-16 (internal forces, collapse curve, deformed ring) skipped", why)

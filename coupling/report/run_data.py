@@ -52,6 +52,8 @@ class RunData:
     seconds_per_step: float
     snapshots: tuple[tuple[float, pathlib.Path], ...]
     dumps: tuple[tuple[float, pathlib.Path], ...]
+    bed: dict | None = None
+    """The bed at rest as the run recorded it (porosity, surface_m, sector_pressure_kpa), if it did."""
 
     @property
     def time_s(self) -> np.ndarray:
@@ -91,7 +93,8 @@ class RunData:
         return cls(folder=folder, series=series, strata=strata,
                    snapshot_every=int(config["coupling"]["snapshot_every"]),
                    layer_heights_m=tuple(json.loads(series.metadata.get("layer_heights_m", "[]"))),
-                   seconds_per_step=seconds_per_step, snapshots=snapshots, dumps=dumps)
+                   seconds_per_step=seconds_per_step, snapshots=snapshots, dumps=dumps,
+                   bed=json.loads(series.metadata["bed"]) if "bed" in series.metadata else None)
 
 
 def strata_config_from_dict(table: dict) -> StrataConfig:

@@ -166,7 +166,8 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     timings["ring_s"] = time.perf_counter() - started
 
     started = time.perf_counter()
-    figures = make_figures(out, moments, ring, out / "figures", ring_config=config.ring)
+    figures = make_figures(out, moments, ring, out / "figures", ring_config=config.ring,
+                           friction_angle_deg=config.report.friction_angle_deg)
     animation = None
     if config.report.animation:
         animation = make_animation(out, out / "figures" / "erosion.gif")
