@@ -23,8 +23,7 @@ the tunnel compacted away from the invert while the soil above settled onto the 
 at rest the ring was loaded like a rigid conduit in a settling fill (quick preset: the
 three invert sectors 0.62 kPa against 3.64 at the crown; the soil's vertical resultant on
 the tunnel, summed from the sector normal loads, pointed down, -381 N/m, where level ground
-would hold it up with the buoyant
-weight of the soil it replaces, gamma' pi R^2 = 164 N/m). Settled first, the bed carries
+would hold it up with the buoyant weight of the soil it replaces, gamma' pi R^2 = 164 N/m). Settled first, the bed carries
 its weight geostatically; what the tunnel then takes from it depends only on how the wall
 meets the disks that straddle its line. A servo that lowers the tunnel cannot help: the
 tunnel must end where the config puts it, and moving it back is the elastic reverse of
