@@ -68,7 +68,8 @@ GROW_TIME = 0.05        # s: growth of the tunnel wall to its radius in the cons
 CORE_MARGIN = 0.425     # x d_min: how far beyond the tunnel's radius disk centres are deleted
 MAX_SETTLE_TIME = 1.0   # s: upper bound on settling under gravity
 SETTLE_SPEED = 1e-3     # m/s: rms speed below which the bed counts as at rest
-STATIC_TIME = 0.3       # s: longest final phase under viscous damping only
+STATIC_TIME = 0.6       # s: longest final phase under viscous damping only (0.3 left the tiny
+                        # example's recipe-4 bed creeping at 2.2e-4 m/s; it rests after 0.44 s)
 STATIC_SPEED = 1e-4     # m/s: rms speed that ends it
 STATIC_RELAXATION = 3e-4  # s: relaxation time m/gamma of a mean disk in that phase
 
