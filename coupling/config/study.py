@@ -19,7 +19,7 @@ Examples
 >>> study_config_from_toml({"report": {"frames": 3}})
 Traceback (most recent call last):
 ...
-ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride, history_samples, history_decimation
+ValueError: unknown key 'report.frames'; allowed keys in [report]: animation, end_of_run, ring_history, history_stride, history_samples, history_decimation, friction_angle_deg
 """
 from __future__ import annotations
 
@@ -29,7 +29,7 @@ from typing import Any, ClassVar
 
 from coupling.config.moments import MomentSettings, moment_settings_from_toml
 from coupling.config.run import RunConfig, run_config_from_toml
-from coupling.config.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole
+from coupling.config.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole, within
 from structural.config import RingConfig
 from structural.tomlconfig import parse_config
 
@@ -46,6 +46,10 @@ class ReportSettings:
     ``history_decimation``-th of them and always each interval's peak of each sector
     (:mod:`coupling.study.history_loads`); otherwise through the interval means of every
     ``history_stride``-th coupling interval.
+    ``friction_angle_deg``: the soil's calibrated friction angle (deg), for K0 = 1 - sin(phi)
+    of the geostatic pressure the at-rest loads are drawn against (Fig. 6); the default, 17,
+    is that of disks that roll freely (:mod:`coupling.strata.calibrate`), as in the quick
+    preset; a soil with rolling resistance sets its own (soil B's 37.25 in the model test).
     """
 
     SECTION: ClassVar[str] = "report"
@@ -56,6 +60,7 @@ class ReportSettings:
     history_stride: int = key("history_stride", None, whole(1, note="coupling intervals"), default=5)
     history_samples: bool = key("history_samples", None, switch(), default=True)
     history_decimation: int = key("history_decimation", None, whole(1, note="samples"), default=1)
+    friction_angle_deg: float = key("friction_angle_deg", 1.0, within(0.0, 90.0, "()"), default=17.0)
 
     def __post_init__(self) -> None:
         check_keys(self)

@@ -126,7 +126,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                   else pick_layers(engine.local_disks(), config.strata, comm))
         if rank == 0:
             outputs = RunOutputs.open(out, config, setup.porosity_grid, layers.heights, resume_rows=state.rows if resume else None,
-                                     resume_interval=state.interval if resume else None)
+                                     resume_interval=state.interval if resume else None, bed=bed)
         if rank == 0:
             signals.on_second = lambda name: stopped_at_once(name, outputs, out, 1 if comm is None else comm.size)
         steps = config.steps_per_interval
