@@ -37,7 +37,7 @@ def test_run_returns_the_opened_run_directory(tiny_run):
     assert [m.number for m in run.moments] == list(range(1, len(run.moments) + 1))
     assert run.config["coupling"]["duration_s"] == DURATION_S  # the TOML document, units in the keys
     assert run.ring is not None and len(run.ring.moments) == len(run.moments)
-    assert sorted(run.figures) == list(range(8, 17)) and all(p.is_file() for p in run.figures.values())
+    assert sorted(run.figures) == [6, *range(8, 17)] and all(p.is_file() for p in run.figures.values())
 
 
 def test_xarray_has_time_sector_angle_and_layer_coordinates_with_units(tiny_run):

@@ -15,7 +15,8 @@ EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 def test_disk_count_is_the_beds(bed_cache):
     config = load_run_config(EXAMPLES / "tiny.toml")
-    assert plan_run(config).disks == build_bed(config.strata, bed_cache).atoms
+    # The core's disks are deleted by position, estimated by area: within 1 % (1 100 of 1 101 here).
+    assert abs(plan_run(config).disks / build_bed(config.strata, bed_cache).atoms - 1) < 0.01
 
 
 def test_cost_follows_disks_steps_and_throughput():

@@ -228,9 +228,10 @@ def _mount_tmpfs(folder: pathlib.Path, size: str) -> bool:
 
 def test_a_full_disk_gives_one_message_and_a_resumable_run(bed_cache, tmp_path):
     disk = tmp_path / "small"
-    # A real full file system: 1200 kB holds the first checkpoint (a 450 kB restart) but not
-    # the second beside it. Mounting needs root; elsewhere the injected tests above stand.
-    if not _mount_tmpfs(disk, "1200k"):
+    # A real full file system: 2400 kB holds the first checkpoint (a 450 kB restart) and the
+    # samples of two intervals (sector_samples.h5: about 400 kB an interval here) but not the
+    # second checkpoint beside them. Mounting needs root; elsewhere the injected tests stand.
+    if not _mount_tmpfs(disk, "2400k"):
         pytest.skip("cannot mount a small tmpfs here (not root)")
     try:
         config = write_tiny(tmp_path / "tiny.toml", duration=0.06, checkpoint_every=1)
@@ -276,14 +277,17 @@ def test_sigterm_under_mpi_stops_every_rank_after_the_same_interval(tiny, bed_ca
 
 def _signal_self_when(series: pathlib.Path, rows: int, signals: list) -> threading.Thread:
     """Send this process ``signals`` (0.05 s apart) once ``series`` has ``rows`` rows."""
+    # The rows are counted in another process: HDF5 refuses to open a file for writing (the
+    # writer opens series.h5 for each row) while the same process holds it open to read.
+    probe = ("import sys; from coupling.output import read_time_series; "
+             "print(read_time_series(sys.argv[1]).rows)")
+
     def send():
         deadline = time.monotonic() + 300
         while time.monotonic() < deadline:
-            try:
-                if read_time_series(series).rows >= rows:
-                    break
-            except (OSError, ValueError, KeyError):
-                pass
+            count = subprocess.run([sys.executable, "-c", probe, str(series)], capture_output=True, text=True)
+            if count.returncode == 0 and int(count.stdout.strip() or 0) >= rows:
+                break
             time.sleep(0.1)
         for number in signals:
             os.kill(os.getpid(), number)

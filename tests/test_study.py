@@ -15,7 +15,7 @@ from structural.loads import LoadTable
 from structural.sequence import analyse
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
-FIGURES = range(8, 17)
+FIGURES = (6, *range(8, 17))   # Fig. 6: the bed at rest against geostatic
 
 
 @pytest.fixture(scope="module")

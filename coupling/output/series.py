@@ -40,11 +40,14 @@ from typing import Any, Iterable, Mapping
 import h5py
 import numpy as np
 
-from coupling.output.atomic import atomic_path, check_name, decode_attr, disk_full_names, encode_metadata
+from coupling.output.atomic import (DiskFull, atomic_path, check_name, decode_attr, disk_full_names, encode_metadata,
+                                    free_bytes)
 
 FORMAT = "cavein time series"
 FORMAT_VERSION = 1
 ROW_COUNT = "row_count"
+ROOM_MARGIN = 256 * 1024
+"""Bytes a write leaves free beyond twice its data: HDF5 metadata, chunk growth."""
 _RESERVED_ATTRS = ("format", "format_version", "column_order")
 _DTYPES = {"float64": np.float64, "int64": np.int64}
 # Rows per HDF5 chunk: large enough that growing by one row rarely allocates a chunk,
@@ -217,6 +220,7 @@ class TimeSeriesWriter:
         if self._closed:
             raise ValueError(f"{self.path} was closed: no more rows")
         n = self.rows + 1
+        self._require_room(checked)
         with disk_full_names(self.path):
             # Open for this row only: between rows the file is closed and whole. No file lock,
             # so that a reader holding the file open does not stop the run.
@@ -259,6 +263,7 @@ class TimeSeriesWriter:
         if self._closed:
             raise ValueError(f"{self.path} was closed: no more rows")
         n = self.rows + m
+        self._require_room(checked)
         with disk_full_names(self.path):
             with h5py.File(self.path, "r+", libver="latest", locking=False) as file:
                 file.swmr_mode = True
@@ -270,6 +275,15 @@ class TimeSeriesWriter:
                 file[ROW_COUNT][()] = n
                 file.flush()
         self.rows = n
+
+    def _require_room(self, values: Mapping[str, Any]) -> None:
+        """Refuse a write the file system cannot hold, before HDF5 starts it: HDF5 that runs
+        out of space inside a write leaves objects whose freeing fails again and again and
+        can crash the process (measured: exit -11 on a full tmpfs)."""
+        need = 2 * sum(np.asarray(v).nbytes for v in values.values()) + ROOM_MARGIN
+        free = free_bytes(self.path)
+        if free is not None and free < need:
+            raise DiskFull(self.path, free)
 
     def close(self) -> None:
         """No more rows (the file is already closed between rows)."""

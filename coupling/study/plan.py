@@ -1,7 +1,8 @@
 """What a run will cost, before it starts: disks, steps, memory, core-hours, ranks.
 
-Nothing here runs LAMMPS. The disk count is exact (the packing draws its diameters from the
-preset's seed before any DEM work); the cost comes from a measured throughput in atom-steps
+Nothing here runs LAMMPS. The disk count is that of the packing (drawn from the preset's
+seed before any DEM work) less the tunnel's core, by its share of the box's area (within
+about 1 % of the bed's); the cost comes from a measured throughput in atom-steps
 per second of one core, by default :data:`MEASURED`, or one read from a ``bench/run``
 result. Units: seconds, bytes, core-hours.
 
@@ -25,7 +26,7 @@ import numpy as np
 
 from coupling.config.run import RunConfig
 from coupling.strata import bed
-from coupling.strata.packing import diameters_for_porosity
+from coupling.strata.packing import diameters_for_porosity, soil_area
 
 
 @dataclass(frozen=True)
@@ -92,7 +93,11 @@ def read_throughput(results_json: pathlib.Path) -> Throughput:
 def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
     """The plan of ``config``'s leakage run and bed build."""
     strata = config.strata
-    disks = int(diameters_for_porosity(strata, np.random.default_rng(strata.particles.seed)).size)
+    drawn = int(diameters_for_porosity(strata, np.random.default_rng(strata.particles.seed)).size)
+    # The packing fills the whole box; the bed build then deletes the disks in the tunnel's
+    # core (radius R + CORE_MARGIN d_min): their share of the box's area, on average.
+    core = math.pi * (strata.tunnel_geometry.radius + bed.CORE_MARGIN * strata.particles.d_min) ** 2
+    disks = int(round(drawn * (1.0 - core / soil_area(strata))))
     dt = config.timestep
     steps = config.steps_per_interval
     per_second = disks * steps / config.coupling.interval
