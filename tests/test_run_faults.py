@@ -30,7 +30,9 @@ from coupling.output.series import read_time_series
 from coupling.strata.bed import build_bed
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
-CAVEIN = [sys.executable, "-m", "coupling.cli"]
+# The installed command: `python -m coupling.cli` from the source tree (CI runs pytest there)
+# would import the uncompiled source package instead of the installed one.
+CAVEIN = [str(pathlib.Path(sys.executable).parent / "cavein")]
 
 
 def write_tiny(path: pathlib.Path, duration: float, checkpoint_every: int, centre_deg: int = 285) -> pathlib.Path:

@@ -62,7 +62,7 @@ def test_series_opens_in_xarray_with_named_axes_and_units(tmp_path):
 
 WRITER = textwrap.dedent("""
     import sys, time
-    sys.path.insert(0, {repo!r})
+    sys.path.append({repo!r})  # for tests/ only: coupling is the installed one
     from tests.test_user_outputs import _create, _row
     out = _create({path!r})
     k = 0
@@ -77,7 +77,7 @@ WRITER = textwrap.dedent("""
 def test_a_run_killed_between_rows_leaves_a_file_any_tool_opens(tmp_path):
     path = tmp_path / "series.h5"
     process = subprocess.Popen([sys.executable, "-c", WRITER.format(repo=str(REPO), path=str(path))],
-                               stdout=subprocess.PIPE, text=True, cwd=REPO)
+                               stdout=subprocess.PIPE, text=True, cwd=tmp_path)
     try:
         while int(process.stdout.readline()) < 5:
             pass
@@ -99,7 +99,7 @@ def test_a_run_killed_between_rows_leaves_a_file_any_tool_opens(tmp_path):
 KILLED_INSIDE_A_ROW = textwrap.dedent("""
     import os, sys
     import h5py
-    sys.path.insert(0, {repo!r})
+    sys.path.append({repo!r})  # for tests/ only: coupling is the installed one
     from tests.test_user_outputs import _create, _row
     out = _create({path!r})
     for k in range(4):
@@ -117,7 +117,7 @@ def test_a_run_killed_inside_a_row_is_repaired_by_one_command(tmp_path, capsys):
     folder = tmp_path / "run"
     folder.mkdir()
     path = folder / "series.h5"
-    subprocess.run([sys.executable, "-c", KILLED_INSIDE_A_ROW.format(repo=str(REPO), path=str(path))], cwd=REPO)
+    subprocess.run([sys.executable, "-c", KILLED_INSIDE_A_ROW.format(repo=str(REPO), path=str(path))], cwd=tmp_path)
     with pytest.raises(OSError, match="already open for write"):
         h5py.File(path, "r").close()
     assert read_time_series(path).rows == 4  # the trusted rows, also before the repair
