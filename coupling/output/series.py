@@ -211,31 +211,10 @@ class TimeSeriesWriter:
 
     def append(self, values: Mapping[str, Any]) -> None:
         """Add one row holding ``values[name]`` for every column, then flush it to the file."""
-        missing = sorted(set(self.columns) - set(values))
-        unknown = sorted(set(values) - set(self.columns))
-        if missing or unknown:
-            raise ValueError(f"row for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
+        self._require_columns(values, "row")
         # Check every value before touching the file, so a bad row leaves no partial row.
         checked = {name: column.row(values[name]) for name, column in self.columns.items()}
-        if self._closed:
-            raise ValueError(f"{self.path} was closed: no more rows")
-        n = self.rows + 1
-        self._require_room(checked)
-        with disk_full_names(self.path):
-            # Open for this row only: between rows the file is closed and whole. No file lock,
-            # so that a reader holding the file open does not stop the run.
-            with h5py.File(self.path, "r+", libver="latest", locking=False) as file:
-                file.swmr_mode = True
-                for name in self.columns:
-                    dataset = file[name]
-                    dataset.resize(n, axis=0)
-                    dataset[n - 1] = checked[name]
-                # Row first, count second, each flushed: a reader trusting row_count never
-                # sees a row that is not completely on its way to disk.
-                file.flush()
-                file[ROW_COUNT][()] = n
-                file.flush()
-        self.rows = n
+        self._write({name: np.asarray(value)[np.newaxis] for name, value in checked.items()}, 1)
 
     def extend(self, values: Mapping[str, Any]) -> None:
         """Add a block of rows at once, ``values[name]`` holding the same number of rows for
@@ -250,27 +229,37 @@ class TimeSeriesWriter:
         >>> read_time_series(path).rows
         3
         """
-        missing = sorted(set(self.columns) - set(values))
-        unknown = sorted(set(values) - set(self.columns))
-        if missing or unknown:
-            raise ValueError(f"rows for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
+        self._require_columns(values, "rows")
         rows = {np.shape(value)[0] if np.ndim(value) else 0 for value in values.values()}
         if len(rows) != 1 or 0 in rows:
             raise ValueError(f"rows for {self.path.name}: every column takes the same number (>= 1) of rows, "
                              f"got {sorted(rows)}")
         m = rows.pop()
-        checked = {name: column.block(values[name], m) for name, column in self.columns.items()}
+        self._write({name: column.block(values[name], m) for name, column in self.columns.items()}, m)
+
+    def _require_columns(self, values: Mapping[str, Any], what: str) -> None:
+        missing = sorted(set(self.columns) - set(values))
+        unknown = sorted(set(values) - set(self.columns))
+        if missing or unknown:
+            raise ValueError(f"{what} for {self.path.name}: missing columns {missing}, unknown columns {unknown}")
+
+    def _write(self, block: Mapping[str, np.ndarray], m: int) -> None:
+        """Append ``m`` checked rows per column: grow, write, flush, then the row count, flush."""
         if self._closed:
             raise ValueError(f"{self.path} was closed: no more rows")
         n = self.rows + m
-        self._require_room(checked)
+        self._require_room(block)
         with disk_full_names(self.path):
+            # Open for these rows only: between writes the file is closed and whole. No file
+            # lock, so that a reader holding the file open does not stop the run.
             with h5py.File(self.path, "r+", libver="latest", locking=False) as file:
                 file.swmr_mode = True
                 for name in self.columns:
                     dataset = file[name]
                     dataset.resize(n, axis=0)
-                    dataset[self.rows:n] = checked[name]
+                    dataset[self.rows:n] = block[name]
+                # Rows first, count second, each flushed: a reader trusting row_count never
+                # sees a row that is not completely on its way to disk.
                 file.flush()
                 file[ROW_COUNT][()] = n
                 file.flush()
