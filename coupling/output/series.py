@@ -34,6 +34,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import time
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
 
@@ -354,9 +355,21 @@ def _scales(file: h5py.File, columns: list[Column], axes: dict[str, Axis]) -> No
             dataset.attrs["axis"] = "" if column.axis is None else column.axis
 
 
+OPEN_TRIES = 20
+"""Attempts to open a file a writer is opening: between its open and its switch to SWMR
+(a moment per row) HDF5 refuses a SWMR reader ("not already open for SWMR writing")."""
+
+
 def _open_read(path: str | os.PathLike) -> h5py.File:
     # swmr=True opens files that are being written and files whose writer was killed.
-    file = h5py.File(path, "r", libver="latest", swmr=True)
+    for attempt in range(OPEN_TRIES):
+        try:
+            file = h5py.File(path, "r", libver="latest", swmr=True)
+            break
+        except OSError as error:
+            if "not already open for SWMR writing" not in str(error) or attempt == OPEN_TRIES - 1:
+                raise
+            time.sleep(0.01)
     if decode_attr(file.attrs.get("format")) != FORMAT:
         file.close()
         raise ValueError(f"{path} is not a {FORMAT} file")
