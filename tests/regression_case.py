@@ -13,9 +13,13 @@ SuperLU calls them), and a new numpy or scipy may round differently. So the case
    (measured by ``--regenerate``; a host's last-bit difference starts far below 1e-12 m);
 3. compares, over the whole run, statistics (inrush count, bonds broken, the mean loads on
    the top, waist and bottom sectors, total drag, inflow, layer settlement, porosity change
-   per cell) with the mean of an ensemble of ``ENSEMBLE`` runs from the shipped bed, each with one disk moved by 1e-12 m
-   (what a change of host does to the run), within ``SIGMAS`` of the ensemble's standard
-   deviation;
+   per cell) with the mean of an ensemble from the shipped bed (``ENSEMBLE`` runs, each with
+   one disk moved by 1e-12 m, and one run under each of ``HOST_KERNELS``, OpenBLAS's kernels
+   of other CPUs: what a change of host does to the run), within ``SIGMAS`` of the
+   ensemble's standard deviation. Each member is also compared with the others
+   (leave-one-out); a statistic that fails that, such as the settlement of the ten or so
+   disks of the tiny case's one layer, whose fall comes in whole disks, is compared within
+   the seed-to-seed spread instead (``tolerance_spread`` in ``reference.json`` says which);
 4. checks a freshly built bed (porosity, disks, bonds, loads at rest) against the spread over
    ``SPREAD_SEEDS`` packing seeds. The seed-to-seed spread of the run statistics is measured
    too and recorded: it is 1.2 to 11 times the ensemble's (bonds broken: 99 against 30),
@@ -27,7 +31,7 @@ spreads, and the sensitivity checks (friction 0.8 -> 0.6, the pore pressure hand
 drag fix halved, each in the leakage; friction 0.6 in the bed), with the date and versions
 they were measured with. Regenerate, when the physics changes on purpose::
 
-    python tests/regression_case.py --regenerate      # about 5 minutes on 2 cores
+    python tests/regression_case.py --regenerate      # about 12 minutes (687 s on 2026-12-17)
 """
 from __future__ import annotations
 
@@ -35,6 +39,7 @@ import argparse
 import dataclasses
 import datetime
 import json
+import os
 import pathlib
 import shutil
 import subprocess
@@ -58,7 +63,13 @@ PERTURBATION = 1e-12          # m, one disk, along x
 HORIZON_INTERVAL = 0.0005     # s: coupling interval of the bit-close run (181 steps)
 HORIZON_DURATION = 0.005      # s
 SPREAD_SEEDS = (1, 2, 3, 4, 5, 6, 7, 8)
-ENSEMBLE = 10                 # runs from the shipped bed: the unperturbed one and 9 moved disks
+ENSEMBLE = 30                 # runs from the shipped bed: the unperturbed one and 29 moved disks
+# Ten members (the first reference) put the layer settlement's spread at 0.11 mm; 34 members
+# with four kernels gave 0.42 mm, and the unperturbed run under Haswell's kernels 1.8 mm
+# against a mean of 3.6: a host change is one more member, and ten do not show the tails.
+HOST_KERNELS = ("Haswell", "Sandybridge", "SkylakeX", "Zen")
+"""OPENBLAS_CORETYPE values of the ensemble's host members (each must run on the host that
+regenerates: these four run on the AVX-512 Xeon of 2026-12-17)."""
 # A new run against the mean of ENSEMBLE others: 4 sigma is 3.8 of the difference's standard
 # deviations, so some 20 compared numbers fail together by chance well under once in 100 runs.
 SIGMAS = 4.0
@@ -334,10 +345,16 @@ def regenerate(work: pathlib.Path) -> dict:
         cache = work / f"cache-ensemble-{atom}"
         perturb_bed(BED, cache / f"bed-{config.strata.bed_key()}", config, atom_id=int(atom), dx=PERTURBATION)
         ensemble.append(case_statistics(run_case(work / f"ensemble-{atom}", cache, config)))
+    ensemble += [run_under_kernel(work / f"kernel-{kernel}", kernel) for kernel in HOST_KERNELS]
     reference, sigma = mean(ensemble), spread(ensemble)
 
     seeded = [ensemble[0]] + [case_statistics(run_case(work / f"seed{seed}", work / "beds", case_config(seed=seed)))
                               for seed in SPREAD_SEEDS[1:]]
+    seed_sigma = spread(seeded)
+    outliers = leave_one_out(ensemble)
+    tolerance = {name: (np.maximum(np.asarray(sigma[name]), np.asarray(seed_sigma[name])).tolist()
+                        if any(name in failed for failed in outliers.values()) else sigma[name])
+                 for name in sigma}
     beds = [bed_statistics(build_bed(case_config(seed=seed).strata, work / "beds")) for seed in SPREAD_SEEDS]
     bed_reference, bed_sigma = mean(beds), spread(beds)
 
@@ -346,7 +363,7 @@ def regenerate(work: pathlib.Path) -> dict:
             ("friction", "leakage with friction 0.8 -> 0.6", case_config(friction=0.6), 1.0),
             ("drag", "leakage with the pore pressure to the drag fix halved", config, 0.5)):
         out = run_case(work / name, _fresh_cache(work, name, variant), variant, drag=drag)
-        sensitivity[label] = compare(case_statistics(out), reference, sigma, FLOORS)
+        sensitivity[label] = compare(case_statistics(out), reference, tolerance, FLOORS)
     softer = build_bed(case_config(friction=0.6).strata, work / "beds")
     sensitivity["bed with friction 0.8 -> 0.6"] = compare_beds(bed_statistics(softer), bed_reference, bed_sigma)
 
@@ -361,6 +378,10 @@ def regenerate(work: pathlib.Path) -> dict:
         "reference": reference,
         "ensemble_spread": sigma,
         "ensemble_samples": [_scalars(x) for x in ensemble],
+        "ensemble_members": ENSEMBLE, "host_kernels": list(HOST_KERNELS),
+        "leave_one_out": outliers,
+        "tolerance_spread": tolerance,
+        "widened_to_seed_spread": sorted({n for failed in outliers.values() for n in failed}),
         "seeds": list(SPREAD_SEEDS),
         "seed_spread": {k: v for k, v in spread(seeded).items() if k != "porosity_change"},
         "seed_samples": {str(s): _scalars(x) for s, x in zip(SPREAD_SEEDS, seeded)},
@@ -371,6 +392,29 @@ def regenerate(work: pathlib.Path) -> dict:
     }
     REFERENCE.write_text(json.dumps(record, indent=1) + "\n")
     return record
+
+
+def leave_one_out(ensemble: list[dict]) -> dict[str, list[str]]:
+    """Each member against the mean and spread of the others: the statistics it fails, by
+    member (``"member 3"``); members that pass are left out."""
+    failed = {}
+    for k, member in enumerate(ensemble):
+        others = ensemble[:k] + ensemble[k + 1:]
+        names = [line.split(":")[0].split(" at ")[0].split(" ")[0] for line in
+                 compare(member, mean(others), spread(others), FLOORS)]
+        if names:
+            failed[f"member {k}"] = ["porosity_change" if n == "porosity" else n for n in names]
+    return failed
+
+
+def run_under_kernel(out: pathlib.Path, kernel: str) -> dict:
+    """The statistics of the unperturbed case run in a new process under OpenBLAS's ``kernel``
+    (the kernels are chosen when OpenBLAS loads, so it cannot be this process)."""
+    out.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, OPENBLAS_CORETYPE=kernel)
+    subprocess.run([sys.executable, str(pathlib.Path(__file__).resolve()), "--member", str(out)],
+                   check=True, env=env, cwd=out, timeout=1200)
+    return json.loads((out / "statistics.json").read_text())
 
 
 def horizon_config():
@@ -421,7 +465,15 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--regenerate", action="store_true", help="rebuild the bed and every reference")
     parser.add_argument("--keep", type=pathlib.Path, default=None, help="keep the work folder here")
+    parser.add_argument("--member", type=pathlib.Path, default=None,
+                        help="run the unperturbed case into this folder; write its statistics.json")
     args = parser.parse_args()
+    if args.member:
+        import coupling  # noqa: F401  (loads libmpi before lammps)
+
+        config = case_config()
+        stats = case_statistics(run_case(args.member / "run", _fresh_cache(args.member, "member", config), config))
+        (args.member / "statistics.json").write_text(json.dumps(stats))
     if args.regenerate:
         import coupling  # noqa: F401  (loads libmpi before lammps)
 

@@ -43,7 +43,7 @@ def failures_from_the_shipped_bed(tmp_path, reference, **options):
     cache = tmp_path / "beds"
     case.install_bed(cache, config)
     stats = case.case_statistics(case.run_case(tmp_path / "run", cache, config, **options))
-    return stats, case.compare(stats, reference["reference"], reference["ensemble_spread"], case.FLOORS)
+    return stats, case.compare(stats, reference["reference"], reference["tolerance_spread"], case.FLOORS)
 
 
 def test_statistics_match_the_references_beyond_the_horizon(tmp_path, reference):
