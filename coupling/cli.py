@@ -20,10 +20,12 @@ import sys
 from mpi4py import MPI
 
 import coupling
-from coupling.config.run import load_run_config
-from coupling.config.study import inline_ring_file, load_study_config, study_config_from_toml
-from coupling.config.tomlio import read_toml_file
-from coupling.study.plan import refuse_unsized
+from coupling.config.moments import MomentSettings
+from coupling.config.run import CouplingSettings, load_run_config
+from coupling.config.strata import STRATA_SECTIONS
+from coupling.config.study import (ReportSettings, StudyConfig, inline_ring_file, load_study_config,
+                                   study_config_from_toml)
+from coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput, refuse_unsized
 from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
@@ -33,11 +35,14 @@ from coupling.output.atomic import DiskFull, free_bytes, is_disk_full
 from coupling.output.lock import RunLock
 from coupling.output.record import read_record
 from coupling.output.rundir import RunFolder
+from coupling.output.series import export_csv, truncate_time_series
 from coupling.report import ring_figures
 from coupling.strata.calibrate_cli import register as register_calibrate
 from coupling.study.run import postprocess, run_study
 from coupling.study.sweep import failed_cases, load_sweep, run_sweep
 from structural.cli import register as register_ring
+from structural.config import SECTIONS as RING_SECTIONS, LayoutKeys, RingConfig
+from structural.tomlio import describe_keys, read_toml_file
 
 
 def _plugin_path(args: argparse.Namespace) -> int:
@@ -188,8 +193,6 @@ def _sweep(args: argparse.Namespace) -> int:
 
 
 def _repair(args: argparse.Namespace) -> int:
-    from coupling.output.series import export_csv, truncate_time_series
-
     path = args.folder / "series.h5"
     if not path.is_file():
         raise FileNotFoundError(f"{args.folder} holds no series.h5")
@@ -202,51 +205,32 @@ def _repair(args: argparse.Namespace) -> int:
 
 
 def _config(args: argparse.Namespace) -> int:
-    from coupling.config.moments import MomentSettings
-    from coupling.config.run import CouplingSettings
-    from coupling.config.strata import STRATA_SECTIONS
-    from coupling.config.study import ReportSettings, StudyConfig
-    from coupling.config.tomlio import describe_keys
-
     study = load_study_config(args.config) if args.config is not None else StudyConfig()
     parts = [(cls, getattr(study.run.strata, cls.SECTION.removeprefix("strata."))) for cls in STRATA_SECTIONS]
     parts += [(CouplingSettings, study.run.coupling), (MomentSettings, study.moments), (ReportSettings, study.report)]
     rows = [row for cls, instance in parts for row in describe_keys(cls, instance)]
-    rows += _ring_rows(study.ring, given=args.config is not None)
+    rows += _ring_rows(study.ring)
     header = {"key": "key", "value": "value" if args.config is not None else "value (defaults)", "unit": "unit",
               "default": "default", "allowed": "allowed"}
     widths = {name: max(len(header[name]), *(len(row[name]) for row in rows)) for name in ("key", "value", "unit",
                                                                                         "default")}
     for row in [header] + rows:
         print("  ".join(row[name].ljust(widths[name]) for name in widths) + "  " + row["allowed"])
-    print(f"{len(rows)} keys; the ring's ranges ('checked when read') are in structural/config.py, its "
-          "[ring.layout] keys in structural/tomlconfig.py" + (f"; {args.config} is valid" if args.config is not None
-                                                              else ""))
+    print(f"{len(rows)} keys" + (f"; {args.config} is valid" if args.config is not None else ""))
     return 0
 
 
-def _ring_rows(ring, given: bool) -> list[dict[str, str]]:
-    """The ``[ring.*]`` keys of ``cavein config``: unit and default from the ring's key table."""
-    from coupling.config.tomlio import in_key_unit, key_unit, value_text
-    from structural.config import RingConfig
-    from structural.tomlconfig import CLASSES, KEYS
-
-    defaults, rows = RingConfig(), []
-    for section in CLASSES:
-        for toml, (field, factor) in KEYS[section].items():
-            factor = None if factor == 1.0 else factor
-            row = {"key": f"ring.{section}.{toml}", "unit": key_unit(toml) or "-",
-                   "default": value_text(in_key_unit(getattr(getattr(defaults, section), field), factor)),
-                   "allowed": "checked when read"}
-            row["value"] = value_text(in_key_unit(getattr(getattr(ring, section), field), factor))
-            rows.append(row)
+def _ring_rows(ring: RingConfig) -> list[dict[str, str]]:
+    """The ``[ring.*]`` keys of ``cavein config``, from the ring's records; ``[ring.layout]``
+    shows the layout ``ring`` resolved to (its spans, first joint and rotation)."""
+    rows = []
+    for cls in RING_SECTIONS:
+        instance = LayoutKeys.of(ring.layout) if cls is LayoutKeys else getattr(ring, cls.SECTION)
+        rows += [{**row, "key": f"ring.{row['key']}"} for row in describe_keys(cls, instance)]
     return rows
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from coupling.config.run import load_run_config
-    from coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput
-
     config = load_run_config(args.config)
     throughput = read_throughput(args.bench) if args.bench else MEASURED
     if args.ranks is not None and args.ranks < 1:

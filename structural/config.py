@@ -5,64 +5,66 @@ data the lining modulus is the prototype's C55 concrete modulus (35.5 GPa)
 divided by the similarity ratio 50 (stress ratio of the model), i.e. 0.71 GPa;
 the reinforcement follows the same stress similarity (E and yield stress / 50).
 
+Each field is set by one TOML key, declared with it (:func:`structural.tomlio.key`): the key
+as written (its unit in its name), the factor to SI and the values it allows, in the key's
+unit. The ring's key table, the key list of :mod:`structural.tomlconfig`, the names in error
+messages and the rows of ``cavein config`` are made from these fields (the key list is in
+:mod:`structural.tomlconfig`). Rules across keys are in the records' ``__post_init__``.
+
 Examples
 --------
 >>> cfg = RingConfig()
 >>> round(cfg.geometry.centre_radius * 1e3, 2), round(cfg.lining.elastic_modulus / 1e9, 2)
 (58.5, 0.71)
+>>> Joints(contact_height=-1e-3)
+Traceback (most recent call last):
+...
+ValueError: joints.contact_height_mm = -1 is out of range: must be > 0 mm
 """
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
+
+from structural.tomlio import (Allowed, above, at_least, check_keys, key, listed, one_of, refuse, setting, switch,
+                               whole, within)
 
 SHANGHAI_SEGMENTS_DEG = (16.0, 65.0, 65.0, 84.0, 65.0, 65.0)
 SHANGHAI_FIRST_JOINT_DEG = 352.0
 PAPER_JOINTS_DEG = (12.0, 80.0, 168.0, 236.0, 304.0, 356.0)
+PRESETS = ("shanghai", "paper")
 
-
-def _positive(name: str, value: float) -> None:
-    if not (np.isfinite(value) and value > 0):
-        raise ValueError(f"{name} must be > 0, got {value}")
-
-
-def _integer(name: str, value, minimum: int) -> None:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer)) \
-            or int(value) != value or value < minimum:
-        raise ValueError(f"{name} must be an integer >= {minimum}, got {value!r}")
-
-
-def _non_negative(name: str, value: float) -> None:
-    if not (np.isfinite(value) and value >= 0):
-        raise ValueError(f"{name} must be >= 0, got {value}")
+MM, MPA = 1e-3, 1e6
+POISSON = within(-1.0, 0.5, "()")
+RATIO = within(0.0, 1.0, "[)")
 
 
 @dataclass(frozen=True)
 class Geometry:
     """Ring dimensions at model scale and the prototype they stand for."""
 
-    outer_diameter: float = 0.124
-    thickness: float = 0.007
-    width: float = 0.024
-    similarity_ratio: float = 50.0
-    prototype_outer_diameter: float = 6.2
-    prototype_thickness: float = 0.35
-    prototype_width: float = 1.2
-    prototype_strength: float = 55e6
+    SECTION: ClassVar[str] = "geometry"
+
+    outer_diameter: float = key("outer_diameter_mm", MM, above(0), default=0.124)
+    thickness: float = key("thickness_mm", MM, above(0, "< outer_diameter_mm / 2"), default=0.007)
+    width: float = key("width_mm", MM, above(0), default=0.024)
+    similarity_ratio: float = key("similarity_ratio", 1.0, above(0, "prototype / model diameter, within 1 %"),
+                                  default=50.0)
+    prototype_outer_diameter: float = key("prototype_outer_diameter_m", 1.0, above(0), default=6.2)
+    prototype_thickness: float = key("prototype_thickness_m", 1.0, above(0), default=0.35)
+    prototype_width: float = key("prototype_width_m", 1.0, above(0), default=1.2)
+    prototype_strength: float = key("prototype_strength_MPa", MPA, above(0), default=55e6)
 
     def __post_init__(self) -> None:
-        for name in ("outer_diameter", "thickness", "width", "similarity_ratio",
-                     "prototype_outer_diameter", "prototype_thickness",
-                     "prototype_width", "prototype_strength"):
-            _positive(f"geometry.{name}", getattr(self, name))
+        check_keys(self)
         scale = self.prototype_outer_diameter / self.outer_diameter
         if abs(scale / self.similarity_ratio - 1) > 0.01:
-            raise ValueError(f"geometry.similarity_ratio must match prototype_outer_diameter / "
-                             f"outer_diameter = {scale:.4g} within 1 %, got {self.similarity_ratio}")
+            refuse(self, "similarity_ratio", f"within 1 % of prototype_outer_diameter_m / outer_diameter_mm * 1000 "
+                                             f"= {scale:.4g}")
         if not self.thickness < self.outer_diameter / 2:
-            raise ValueError(f"geometry.thickness must be < outer_diameter/2 = "
-                             f"{self.outer_diameter / 2}, got {self.thickness}")
+            refuse(self, "thickness", f"< outer_diameter_mm / 2 = {self.outer_diameter / 2 / MM:.10g} mm")
 
     @property
     def centre_radius(self) -> float:
@@ -79,7 +81,8 @@ class Layout:
 
     The default is a Shanghai-type ring: key 16 deg at the crown, adjacent and
     standard segments of 65 deg and the bottom segment of 84 deg at the invert.
-    ``rotation_deg`` turns the whole layout clockwise.
+    ``rotation_deg`` turns the whole layout clockwise. The TOML section ``[layout]`` is
+    read by :class:`LayoutKeys`.
     """
 
     segments_deg: tuple[float, ...] = SHANGHAI_SEGMENTS_DEG
@@ -112,6 +115,57 @@ class Layout:
 
 
 @dataclass(frozen=True)
+class LayoutKeys:
+    """The ``[layout]`` section as written: the joints (``joints_deg``), or the segment spans
+    (``segments_deg``, from ``first_joint_deg``, 0 when left out), or else a preset
+    (``shanghai``: :data:`SHANGHAI_SEGMENTS_DEG` from ``first_joint_deg``, 352 when left out;
+    ``paper``: the joints :data:`PAPER_JOINTS_DEG`); ``rotation_deg`` turns any of them.
+    :meth:`layout` makes the :class:`Layout`.
+
+    >>> LayoutKeys(preset="paper").layout().segments_deg
+    (68.0, 88.0, 68.0, 68.0, 52.0, 16.0)
+    >>> LayoutKeys.of(Layout()).segments_deg
+    (16.0, 65.0, 65.0, 84.0, 65.0, 65.0)
+    """
+
+    SECTION: ClassVar[str] = "layout"
+
+    preset: str | None = key("preset", None, one_of(*PRESETS, note="without joints_deg and segments_deg; "
+                                                                     "left out: shanghai"), default=None)
+    segments_deg: tuple[float, ...] | None = key(
+        "segments_deg", 1.0, listed(above(0), empty=False, note="clockwise from the first joint, summing to 360"),
+        default=None)
+    first_joint_deg: float | None = key("first_joint_deg", 1.0, Allowed(note="from the crown, clockwise"),
+                                        default=None)
+    joints_deg: tuple[float, ...] | None = key("joints_deg", 1.0, listed(Allowed(), empty=False,
+                                                                         note="instead of segments_deg"),
+                                               default=None)
+    rotation_deg: float = key("rotation_deg", 1.0, Allowed(note="clockwise"), default=0.0)
+
+    def __post_init__(self) -> None:
+        check_keys(self)
+        if self.joints_deg is not None and self.segments_deg is not None:
+            raise ValueError("layout: give joints_deg or segments_deg, not both")
+
+    def layout(self) -> Layout:
+        """The layout these keys describe."""
+        if self.joints_deg is not None:
+            return Layout.from_joints(self.joints_deg, self.rotation_deg)
+        if self.segments_deg is not None:
+            return Layout(self.segments_deg, self.first_joint_deg or 0.0, self.rotation_deg)
+        if self.preset == "paper":
+            return Layout.from_joints(PAPER_JOINTS_DEG, self.rotation_deg)
+        first = SHANGHAI_FIRST_JOINT_DEG if self.first_joint_deg is None else self.first_joint_deg
+        return Layout(SHANGHAI_SEGMENTS_DEG, first, self.rotation_deg)
+
+    @classmethod
+    def of(cls, layout: Layout) -> "LayoutKeys":
+        """The keys that write ``layout`` out: its spans, first joint and rotation."""
+        return cls(segments_deg=tuple(layout.segments_deg), first_joint_deg=layout.first_joint_deg,
+                   rotation_deg=layout.rotation_deg)
+
+
+@dataclass(frozen=True)
 class Lining:
     """Segment material and layered section (six concrete layers, two steel layers).
 
@@ -120,43 +174,30 @@ class Lining:
     Steel positions are measured outward from the centre line.
     """
 
-    compressive_strength: float = 1.1e6
-    elastic_modulus: float = 35.5e9 / 50.0
-    tensile_strength_ratio: float = 0.1
-    residual_strength_ratio: float = 0.2
-    ultimate_strain_ratio: float = 2.0
-    poisson_ratio: float = 0.2
-    density: float = 1200.0
-    section: str = "layered"
-    concrete_layers: int = 6
-    steel_positions: tuple[float, ...] = (-0.0025, 0.0025)
-    steel_areas: tuple[float, ...] = (0.8e-6, 0.8e-6)
-    steel_modulus: float = 200e9 / 50.0
-    steel_yield: float = 400e6 / 50.0
-    steel_hardening_ratio: float = 0.01
+    SECTION: ClassVar[str] = "lining"
+
+    compressive_strength: float = key("compressive_strength_MPa", MPA, above(0), default=1.1e6)
+    elastic_modulus: float = key("elastic_modulus_MPa", MPA, above(0), default=35.5e9 / 50.0)
+    tensile_strength_ratio: float = key("tensile_strength_ratio", 1.0, RATIO, default=0.1)
+    residual_strength_ratio: float = key("residual_strength_ratio", 1.0, within(0.0, 1.0), default=0.2)
+    ultimate_strain_ratio: float = key("ultimate_strain_ratio", 1.0, above(1), default=2.0)
+    poisson_ratio: float = key("poisson_ratio", 1.0, POISSON, default=0.2)
+    density: float = key("density_kg_m3", 1.0, above(0), default=1200.0)
+    section: str = key("section", None, one_of("layered", "elastic"), default="layered")
+    concrete_layers: int = key("concrete_layers", None, whole(2), default=6)
+    steel_positions: tuple[float, ...] = key("steel_positions_mm", MM, listed(Allowed(note="outward from the centre "
+                                                                                          "line")),
+                                             default=(-0.0025, 0.0025))
+    steel_areas: tuple[float, ...] = key("steel_areas_mm2", MM ** 2, listed(at_least(0), note="one per steel position"),
+                                         default=(0.8e-6, 0.8e-6))
+    steel_modulus: float = key("steel_modulus_MPa", MPA, above(0), default=200e9 / 50.0)
+    steel_yield: float = key("steel_yield_MPa", MPA, above(0), default=400e6 / 50.0)
+    steel_hardening_ratio: float = key("steel_hardening_ratio", 1.0, RATIO, default=0.01)
 
     def __post_init__(self) -> None:
-        for name in ("compressive_strength", "elastic_modulus", "density"):
-            _positive(f"lining.{name}", getattr(self, name))
-        for name in ("steel_modulus", "steel_yield"):
-            _positive(f"lining.{name}", getattr(self, name))
-        if not 0 <= self.tensile_strength_ratio < 1:
-            raise ValueError(f"lining.tensile_strength_ratio must be in [0, 1), got {self.tensile_strength_ratio}")
-        if not 0 <= self.residual_strength_ratio <= 1:
-            raise ValueError(f"lining.residual_strength_ratio must be in [0, 1], got {self.residual_strength_ratio}")
-        if not self.ultimate_strain_ratio > 1:
-            raise ValueError(f"lining.ultimate_strain_ratio must be > 1, got {self.ultimate_strain_ratio}")
-        if not 0 <= self.steel_hardening_ratio < 1:
-            raise ValueError(f"lining.steel_hardening_ratio must be in [0, 1), got {self.steel_hardening_ratio}")
-        if not -1 < self.poisson_ratio < 0.5:
-            raise ValueError(f"lining.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio}")
-        if self.section not in ("layered", "elastic"):
-            raise ValueError(f"lining.section must be 'layered' or 'elastic', got {self.section!r}")
-        _integer("lining.concrete_layers", self.concrete_layers, 2)
+        check_keys(self)
         if len(self.steel_positions) != len(self.steel_areas):
-            raise ValueError("lining.steel_positions and lining.steel_areas must have the same length")
-        for a in self.steel_areas:
-            _non_negative("lining.steel_areas", a)
+            refuse(self, "steel_areas", f"one value per position of {setting(self, 'steel_positions')}")
 
 
 @dataclass(frozen=True)
@@ -172,23 +213,21 @@ class Joints:
     ring (449 kN, 7.5e8 N/m) scaled by force ratio 50**3 and stiffness ratio 50**2.
     """
 
-    model: str = "springs"
-    compression_springs: int = 6
-    contact_height: float = 0.0042
-    contact_stiffness: float = 35.5e9 / 50.0 / 0.007
-    bolt_position: float = -0.001
-    bolt_stiffness: float = 3.0e5
-    bolt_yield: float = 3.6
-    shear_stiffness: float = 1.0e7
+    SECTION: ClassVar[str] = "joints"
+
+    model: str = key("model", None, one_of("springs", "rigid"), default="springs")
+    compression_springs: int = key("compression_springs", None, whole(2), default=6)
+    contact_height: float = key("contact_height_mm", MM, above(0), default=0.0042)
+    contact_stiffness: float = key("contact_stiffness_MPa_per_mm", MPA / MM, above(0, "per area of face"),
+                                   default=35.5e9 / 50.0 / 0.007)
+    bolt_position: float = key("bolt_position_mm", MM, Allowed(note="outward from the centre line, inside the "
+                                                                    "section"), default=-0.001)
+    bolt_stiffness: float = key("bolt_stiffness_N_per_mm", 1 / MM, at_least(0), default=3.0e5)
+    bolt_yield: float = key("bolt_yield_N", 1.0, at_least(0), default=3.6)
+    shear_stiffness: float = key("shear_stiffness_N_per_mm", 1 / MM, above(0), default=1.0e7)
 
     def __post_init__(self) -> None:
-        if self.model not in ("springs", "rigid"):
-            raise ValueError(f"joints.model must be 'springs' or 'rigid', got {self.model!r}")
-        _integer("joints.compression_springs", self.compression_springs, 2)
-        for name in ("contact_height", "contact_stiffness", "shear_stiffness"):
-            _positive(f"joints.{name}", getattr(self, name))
-        for name in ("bolt_stiffness", "bolt_yield"):
-            _non_negative(f"joints.{name}", getattr(self, name))
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -212,17 +251,16 @@ class Soil:
     0.5-3 MPa; it gives 18.6 MPa/m on the 62 mm ring.
     """
 
-    springs: bool = True
-    young_modulus: float = 1.5e6
-    poisson_ratio: float = 0.3
-    modulus: float | None = None
+    SECTION: ClassVar[str] = "soil"
+
+    springs: bool = key("springs", None, switch(), default=True)
+    young_modulus: float = key("young_modulus_MPa", MPA, above(0), default=1.5e6)
+    poisson_ratio: float = key("poisson_ratio", 1.0, POISSON, default=0.3)
+    modulus: float | None = key("modulus_MPa_per_m", MPA, at_least(0, "left out: from young_modulus_MPa"),
+                                default=None)
 
     def __post_init__(self) -> None:
-        _positive("soil.young_modulus", self.young_modulus)
-        if not -1 < self.poisson_ratio < 0.5:
-            raise ValueError(f"soil.poisson_ratio must be in (-1, 0.5), got {self.poisson_ratio}")
-        if self.modulus is not None:
-            _non_negative("soil.modulus", self.modulus)
+        check_keys(self)
 
     def subgrade_modulus(self, outer_radius: float) -> float:
         """Pa/m of outer surface: the ``modulus`` override, else ``E_s / ((1 + nu_s) R)``.
@@ -251,11 +289,16 @@ class Loading:
     negative value is refused by default.
     """
 
-    follower: bool = True
-    self_weight: bool = False
-    gravity: float = 9.81
-    water: bool = True
-    negative_pressure: bool = False
+    SECTION: ClassVar[str] = "loading"
+
+    follower: bool = key("follower", None, switch(), default=True)
+    self_weight: bool = key("self_weight", None, switch(), default=False)
+    gravity: float = key("gravity_m_s2", 1.0, at_least(0), default=9.81)
+    water: bool = key("water", None, switch(), default=True)
+    negative_pressure: bool = key("negative_pressure", None, switch(), default=False)
+
+    def __post_init__(self) -> None:
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -271,35 +314,28 @@ class Solver:
     plastic hinges (the paper's reading) are only reported.
     """
 
-    elements: int = 192
-    load_steps: int = 4
-    max_iterations: int = 30
-    tolerance: float = 1e-10
-    min_step: float = 1e-3
-    arc_length_steps: int = 60
-    collapse_convergence_ratio: float = 0.25
-    stability_ratio: float = 1e-3
-    dynamic_moments: tuple[int, ...] = ()
-    hht_alpha: float = -0.1
-    rise_time: float = 0.01
-    duration: float = 0.05
-    time_step: float = 0.001
-    damping_ratio: float = 0.05
+    SECTION: ClassVar[str] = "solver"
+
+    elements: int = key("elements", None, whole(12), default=192)
+    load_steps: int = key("load_steps", None, whole(1), default=4)
+    max_iterations: int = key("max_iterations", None, whole(2), default=30)
+    tolerance: float = key("tolerance", 1.0, above(0), default=1e-10)
+    min_step: float = key("min_step", 1.0, above(0), default=1e-3)
+    arc_length_steps: int = key("arc_length_steps", None, whole(1), default=60)
+    collapse_convergence_ratio: float = key("collapse_convergence_ratio", 1.0, above(0, "of the outer diameter"),
+                                            default=0.25)
+    stability_ratio: float = key("stability_ratio", 1.0, at_least(0), default=1e-3)
+    dynamic_moments: tuple[int, ...] = key("dynamic_moments", None, listed(Allowed(integer=True),
+                                                                           note="moments of the load table"),
+                                           default=())
+    hht_alpha: float = key("hht_alpha", 1.0, within(-1.0 / 3.0, 0.0, note="-1/3 to 0"), default=-0.1)
+    rise_time: float = key("rise_time_s", 1.0, above(0), default=0.01)
+    duration: float = key("duration_s", 1.0, above(0), default=0.05)
+    time_step: float = key("time_step_s", 1.0, above(0), default=0.001)
+    damping_ratio: float = key("damping_ratio", 1.0, at_least(0), default=0.05)
 
     def __post_init__(self) -> None:
-        _integer("solver.elements", self.elements, 12)
-        _integer("solver.load_steps", self.load_steps, 1)
-        _integer("solver.max_iterations", self.max_iterations, 2)
-        _integer("solver.arc_length_steps", self.arc_length_steps, 1)
-        _positive("solver.tolerance", self.tolerance)
-        _positive("solver.min_step", self.min_step)
-        _positive("solver.collapse_convergence_ratio", self.collapse_convergence_ratio)
-        _non_negative("solver.stability_ratio", self.stability_ratio)
-        if not -1.0 / 3.0 <= self.hht_alpha <= 0.0:
-            raise ValueError(f"solver.hht_alpha must be in [-1/3, 0], got {self.hht_alpha}")
-        for name in ("rise_time", "duration", "time_step"):
-            _positive(f"solver.{name}", getattr(self, name))
-        _non_negative("solver.damping_ratio", self.damping_ratio)
+        check_keys(self)
 
 
 @dataclass(frozen=True)
@@ -313,3 +349,7 @@ class RingConfig:
     soil: Soil = field(default_factory=Soil)
     loading: Loading = field(default_factory=Loading)
     solver: Solver = field(default_factory=Solver)
+
+
+#: The ring's TOML sections, in the order they are read and listed.
+SECTIONS = (Geometry, LayoutKeys, Lining, Joints, Soil, Loading, Solver)

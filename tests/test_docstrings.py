@@ -6,7 +6,7 @@ import pytest
 
 MODULES = ["coupling." + m for m in (
     "geometry.grid", "geometry.tunnel",
-    "config.tomlio", "config.strata", "config.study", "config.moments", "config.timestep",
+    "config.strata", "config.study", "config.moments", "config.timestep",
     "flow.darcy", "flow.permeability", "flow.cells",
     "lammps.plugin", "lammps.data_files",
     "output.series", "output.snapshots", "output.vtk", "output.network",
@@ -14,7 +14,7 @@ MODULES = ["coupling." + m for m in (
     "study.summary", "study.sweep", "report.sweep_figure", "report.style")]
 MODULES += ["cavein", "cavein.rundir", "cavein.study"]
 MODULES += ["structural"] + ["structural." + m for m in (
-    "angles", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
+    "angles", "tomlio", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history",
     "stability", "outputs")]
 

@@ -54,7 +54,8 @@ def test_errors_come_before_any_solve():
     # the model is built (and checked) before anything is solved
     with pytest.raises(ValueError, match=r"joints.contact_height must be in \(0, thickness"):
         RingModel(RingConfig(joints=Joints(contact_height=0.01)))
-    with pytest.raises(ValueError, match=r"soil.modulus must be >= 0"):
+    # A record built in Python (SI) is named by its TOML key, the value in the key's unit.
+    with pytest.raises(ValueError, match=r"soil.modulus_MPa_per_m = -1e-06 is out of range: must be >= 0 MPa/m"):
         Soil(modulus=-1.0)
 
 
@@ -75,3 +76,41 @@ def test_example_configs_read(tmp_path):
 def test_switches_and_non_finite_numbers_are_refused(section, key, value, message):
     with pytest.raises(ValueError, match=message):
         parse_config({section: {key: value}})
+
+
+def _ring_keys():
+    import dataclasses
+
+    from structural.config import SECTIONS
+    from structural.tomlio import ALLOWED, FACTOR, TOML
+
+    for cls in SECTIONS:
+        for item in dataclasses.fields(cls):
+            if TOML in item.metadata:
+                yield cls, item.metadata[TOML], item.metadata[FACTOR], item.metadata[ALLOWED]
+
+
+def test_every_ring_key_declares_its_range_and_a_converted_key_its_unit():
+    from structural.tomlio import key_unit
+
+    keys = list(_ring_keys())
+    assert len(keys) == 58  # 8 geometry, 5 layout, 14 lining, 8 joints, 4 soil, 5 loading, 14 solver
+    for cls, key, factor, allowed in keys:
+        assert allowed is not None, f"{cls.SECTION}.{key} declares no range"
+        if factor not in (None, 1.0):
+            assert key_unit(key), f"{cls.SECTION}.{key} is converted by {factor} but names no unit"
+
+
+@pytest.mark.parametrize("section, key, bad", [
+    (cls.SECTION, key, (allowed.low - 1 if allowed.integer or allowed.ends[0] == "[" else allowed.low)
+     if allowed.low is not None else (allowed.high + 1 if allowed.high is not None else "nonsense"))
+    for cls, key, _, allowed in _ring_keys() if allowed.words or allowed.low is not None or allowed.high is not None])
+def test_every_bounded_ring_key_out_of_range_is_named_as_written(section, key, bad):
+    from structural.tomlio import key_unit, value_text
+
+    allowed = {(c.SECTION, k): a for c, k, _, a in _ring_keys()}[section, key]
+    bad = [bad] if allowed.sequence else bad
+    with pytest.raises(ValueError) as error:
+        parse_config({section: {key: bad}})
+    assert str(error.value).startswith(f"{section}.{key} = {value_text(bad)} is out of range: must be "
+                                       f"{allowed.describe(key_unit(key))}")

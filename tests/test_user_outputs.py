@@ -179,7 +179,7 @@ def _ranged_keys():
     from coupling.config.run import CouplingSettings
     from coupling.config.strata import STRATA_SECTIONS
     from coupling.config.study import ReportSettings
-    from coupling.config.tomlio import ALLOWED, TOML
+    from structural.tomlio import ALLOWED, TOML
 
     for cls in (*STRATA_SECTIONS, CouplingSettings, MomentSettings, ReportSettings):
         for item in dataclasses.fields(cls):
@@ -192,7 +192,7 @@ def _ranged_keys():
                          ids=[f"{c.SECTION}.{k}" for c, k, _ in _ranged_keys()])
 def test_every_key_out_of_its_range_is_named_with_the_value_as_written(cls, key, allowed):
     from coupling.config.study import study_config_from_toml
-    from coupling.config.tomlio import value_text
+    from structural.tomlio import value_text
 
     if allowed.words:
         bad = "nonsense"
@@ -212,7 +212,7 @@ def test_every_key_out_of_its_range_is_named_with_the_value_as_written(cls, key,
 
 
 def test_cavein_config_prints_every_key_with_its_unit_default_and_range(capsys):
-    from coupling.config.tomlio import describe_keys
+    from structural.tomlio import describe_keys
 
     assert main(["config", str(REPO / "examples" / "tiny.toml")]) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -224,3 +224,28 @@ def test_cavein_config_prints_every_key_with_its_unit_default_and_range(capsys):
     # The file's values, in the key's unit: tiny.toml's cell_mm = 10 (the default is 20).
     assert printed["coupling.cell_mm"].split()[1:4] == ["10", "mm", "20"]
     assert printed["ring.geometry.thickness_mm"].split()[1:4] == ["7", "mm", "7"]
+
+
+def test_cavein_config_prints_every_ring_key_with_its_unit_default_and_range(capsys):
+    import dataclasses
+
+    from structural.config import SECTIONS
+    from structural.tomlio import ALLOWED, TOML, key_unit
+
+    assert main(["config", str(REPO / "examples" / "tiny.toml")]) == 0
+    out = capsys.readouterr().out
+    assert "checked when read" not in out
+    printed = {line.split()[0]: line for line in out.splitlines()[1:-1]}
+    count = 0
+    for cls in SECTIONS:
+        for item in dataclasses.fields(cls):
+            name = f"ring.{cls.SECTION}.{item.metadata[TOML]}"
+            line = printed[name]
+            range_text = item.metadata[ALLOWED].describe(key_unit(item.metadata[TOML]))
+            assert range_text in line and f" {key_unit(item.metadata[TOML]) or '-'} " in line, line
+            count += 1
+    assert count == len([key for key in printed if key.startswith("ring.")]) == 58
+    # The layout the ring resolved to: the Shanghai preset's spans from its first joint.
+    assert printed["ring.layout.segments_deg"].split("]")[0].endswith("[16, 65, 65, 84, 65, 65")
+    assert printed["ring.layout.first_joint_deg"].split()[1:4] == ["352", "deg", "(left"]
+

@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from coupling.config.tomlio import Allowed, above, at_least, check_keys, key, read_section, whole
+from structural.tomlio import Allowed, above, at_least, check_keys, key, read_section, whole
 
 
 @dataclass(frozen=True)

@@ -19,10 +19,10 @@ from typing import ClassVar
 
 from coupling.config.strata import STRATA_SECTIONS, Contacts, Domain, StrataConfig, strata_from_toml
 from coupling.config.timestep import critical_timestep, stable_timestep
-from coupling.config.tomlio import (Allowed, above, at_least, check_keys, key, one_of, read_section, read_toml_file,
-                                    refuse, reject_unknown_sections, setting, toml_layout, toml_name, whole, within)
 from coupling.flow.permeability import SOILS
 from coupling.geometry.grid import CellGrid
+from structural.tomlio import (Allowed, above, at_least, check_keys, key, one_of, read_section, read_toml_file, refuse,
+                               reject_unknown_sections, setting, toml_layout, toml_name, whole, within)
 
 
 #: The DEM codes that can run the strata stage (:mod:`coupling.engines`).

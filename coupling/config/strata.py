@@ -13,9 +13,9 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import ClassVar
 
-from coupling.config.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections,
-                                    setting, switch, whole, within)
 from coupling.geometry.tunnel import TunnelGeometry, opening_arc
+from structural.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections, setting,
+                               switch, whole, within)
 
 BED_RECIPE = 4
 """Version of the bed-building procedure, part of the bed key (3: disk masses and the

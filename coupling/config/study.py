@@ -29,9 +29,9 @@ from typing import Any, ClassVar
 
 from coupling.config.moments import MomentSettings, moment_settings_from_toml
 from coupling.config.run import RunConfig, run_config_from_toml
-from coupling.config.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole, within
 from structural.config import RingConfig
 from structural.tomlconfig import parse_config
+from structural.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole, within
 
 
 @dataclass(frozen=True)

@@ -49,7 +49,6 @@ import numpy as np
 from scipy.spatial import cKDTree
 
 from coupling.config.strata import Bonds
-from coupling.config.tomlio import toml_name
 from coupling.engines.darcy_numpy import seepage_force, solid_fraction
 from coupling.engines.lammps import inrush_every, inrush_radius
 from coupling.engines.liggghts_process import LiggghtsProcess
@@ -60,6 +59,7 @@ from coupling.lammps.contacts import COUNT_NAMES
 from coupling.lammps.decks import deck_folder
 from coupling.lammps.plugin import load_plugin
 from coupling.strata.bed import model_variables
+from structural.tomlio import toml_name
 
 ATOM_FIELDS = ("id", "x", "v", "omega", "radius", "rmass")
 

@@ -50,8 +50,8 @@ from scipy.ndimage import uniform_filter1d
 from scipy.signal import find_peaks, peak_prominences
 
 from coupling.config.moments import MomentSettings, is_number
-from coupling.config.tomlio import toml_name
 from structural.angles import SECTORS, SECTOR_DEG
+from structural.tomlio import toml_name
 
 log = logging.getLogger(__name__)
 

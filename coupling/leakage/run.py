@@ -25,7 +25,6 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from coupling.config.run import CouplingSettings, RunConfig
-from coupling.config.tomlio import toml_name
 from coupling.engines import open_engine
 from coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
 from coupling.leakage.flow import cell_fields, flow_setup, seepage_factor, solve_flow
@@ -35,6 +34,7 @@ from coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_onc
 from coupling.output.atomic import commit_file, restart_failed, write_json_atomic
 from coupling.strata.bed import build_bed
 from coupling.strata.sectors import sector_loads
+from structural.tomlio import toml_name
 
 STATE = "checkpoint.json"
 

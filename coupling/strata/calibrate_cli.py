@@ -21,9 +21,9 @@ import pathlib
 import sys
 
 from coupling.config.strata import strata_from_toml
-from coupling.config.tomlio import read_toml_file
 from coupling.output.atomic import atomic_path
 from coupling.strata.calibrate import DEFAULT_STRESSES, BiaxialSettings, Calibration, calibrate
+from structural.tomlio import read_toml_file
 
 
 def read_strata(path: pathlib.Path):

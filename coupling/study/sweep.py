@@ -32,12 +32,12 @@ import sys
 from dataclasses import dataclass
 
 from coupling.config.study import StudyConfig, study_config_from_toml
-from coupling.config.tomlio import read_toml_file
 from coupling.leakage.run import RunStopped
 from coupling.output.atomic import write_json_atomic
 from coupling.output.rundir import clear_outputs
 from coupling.report.sweep_figure import comparison_figure
 from coupling.study.run import run_study
+from structural.tomlio import read_toml_file
 
 _NAME = re.compile(r"[A-Za-z0-9_.-]+\Z")
 

@@ -12,11 +12,17 @@ so that one helper, :func:`check_keys`, checks every key and words its message w
 as written and the value in that key's unit, and ``cavein config`` prints the same ranges
 (:func:`describe_keys`). Rules across keys (``d_max > d_min``) stay in the dataclasses'
 ``__post_init__``, worded with :func:`refuse`.
+
+It lives in ``structural/`` although every config reads with it (the run, strata, study and
+moment settings of ``coupling.config`` as well as the ring's :mod:`structural.config`): the
+ring package stands alone and imports nothing from ``coupling`` (issue 15), so the shared
+reader sits on the side that both may import. It needs the standard library only.
 """
 from __future__ import annotations
 
 import dataclasses
 import math
+import numbers
 import pathlib
 import tomllib
 from collections.abc import Mapping
@@ -37,9 +43,10 @@ UNIT_SUFFIXES = (("_MPa_per_mm", "MPa/mm"), ("_MPa_per_m", "MPa/m"), ("_N_per_mm
 class Allowed:
     """The values a key allows, in the key's own unit: a number between ``low`` and ``high``
     (``ends``: which of them are allowed, ``"[]"``, ``"[)"``, ``"(]"`` or ``"()"``), a whole
-    number, one of ``words``, a switch (true or false), or with ``sequence`` a non-empty list
-    of such numbers in increasing order. ``note`` says what the range means. Build one with
-    :func:`above`, :func:`at_least`, :func:`within`, :func:`whole`, :func:`one_of`, :func:`switch`.
+    number, one of ``words``, a switch (true or false), or with ``sequence`` a list of such
+    numbers (``increasing``: in increasing order; ``empty``: the list may be empty). ``note``
+    says what the range means. Build one with :func:`above`, :func:`at_least`, :func:`within`,
+    :func:`whole`, :func:`one_of`, :func:`switch`, :func:`listed`.
 
     Examples
     --------
@@ -47,6 +54,8 @@ class Allowed:
     ('in [0, 1)', '> 0 mm', 'a whole number >= 1')
     >>> within(0, 1, "[)").admits(1.0), one_of("a", "b").admits("b")
     (False, True)
+    >>> listed(at_least(0)).describe("mm^2"), listed(at_least(0)).admits([2.0, 1.0])
+    ('a list (may be empty), each >= 0 mm^2', True)
     """
 
     low: float | None = None
@@ -56,12 +65,15 @@ class Allowed:
     words: tuple[str, ...] = ()
     boolean: bool = False
     sequence: bool = False
+    increasing: bool = True
+    empty: bool = False
     note: str = ""
 
     def _number(self, value) -> bool:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        # numbers.Real and Integral: numpy's scalars too, for records built in Python.
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
             return False
-        if self.integer and not isinstance(value, int):
+        if self.integer and not isinstance(value, numbers.Integral):
             return False
         if not math.isfinite(value):
             return False
@@ -77,8 +89,8 @@ class Allowed:
             return isinstance(value, str) and value in self.words
         if self.sequence:
             items = list(value) if isinstance(value, (list, tuple)) else None
-            return bool(items) and all(self._number(v) for v in items) and all(
-                b > a for a, b in zip(items, items[1:]))
+            return items is not None and (bool(items) or self.empty) and all(self._number(v) for v in items) and (
+                not self.increasing or all(b > a for a, b in zip(items, items[1:])))
         return self._number(value)
 
     def describe(self, unit: str) -> str:
@@ -97,11 +109,12 @@ class Allowed:
             elif self.high is not None:
                 text = f"{'<=' if self.ends[1] == ']' else '<'} {_number_text(self.high)}{unit}"
             else:
-                text = f"a number{(' (' + unit.strip() + ')') if unit else ''}"
+                text = f"a number{(' in' + unit) if unit else ''}"
             if self.integer:
                 text = "a whole number" + ("" if text.startswith("a number") else " " + text)
             if self.sequence:
-                text = f"a non-empty list in increasing order, each {text}"
+                text = (f"a {'' if self.empty else 'non-empty '}list{' in increasing order' if self.increasing else ''}"
+                        f"{' (may be empty)' if self.empty else ''}, each {text}")
         return text + (f" ({self.note})" if self.note else "")
 
 
@@ -133,6 +146,12 @@ def one_of(*words: str, note: str = "") -> Allowed:
 def switch(note: str = "") -> Allowed:
     """``true`` or ``false`` (a TOML boolean)."""
     return Allowed(boolean=True, note=note)
+
+
+def listed(item: Allowed, increasing: bool = False, empty: bool = True, note: str = "") -> Allowed:
+    """A list whose every value is allowed by ``item`` (a number range); ``increasing``: in
+    increasing order; ``empty``: the list may be empty."""
+    return dataclasses.replace(item, sequence=True, increasing=increasing, empty=empty, note=note or item.note)
 
 
 def _number_text(value) -> str:
@@ -314,13 +333,15 @@ def _convert(name: str, value, factor, switch: bool = False):
     # A switch takes true or false only: any other value (the string "false" is truthy)
     # would silently turn it on.
     if switch and not isinstance(value, bool):
-        raise ValueError(f"{name} must be true or false (a TOML boolean, without quotes), got {value!r}")
+        raise ValueError(f"{name}: expected true or false (a TOML boolean, without quotes), got {value!r}")
     if factor is None:
         return tuple(value) if isinstance(value, list) else value
+    if isinstance(value, list):
+        return tuple(_convert(name, v, factor) for v in value)
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise ValueError(f"{name} must be a number, got {value!r}")
+        raise ValueError(f"{name}: expected a number, got {value!r}")
     if not math.isfinite(value):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
+        raise ValueError(f"{name}: expected a finite number, got {value!r}")
     return float(value) * factor
 
 
