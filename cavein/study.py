@@ -4,6 +4,8 @@ from __future__ import annotations
 import os
 import pathlib
 
+from mpi4py import MPI
+
 from cavein.rundir import Run, open_run
 from coupling.config.study import StudyConfig, load_study_config
 from coupling.study.run import run_study
@@ -73,8 +75,6 @@ def run(config: StudyConfig | str | os.PathLike, out: str | os.PathLike, *, cach
     if not isinstance(config, StudyConfig):
         config = load_config(config)
     if comm is None:
-        from mpi4py import MPI
-
         comm = MPI.COMM_WORLD
     result = run_study(config, pathlib.Path(out), cache=None if cache is None else pathlib.Path(cache), comm=comm,
                        resume=resume, progress=progress, **options)

@@ -17,7 +17,6 @@ at the step of the atoms dump of the same state (OVITO draws force chains from i
 """
 from __future__ import annotations
 
-import importlib.metadata as md
 import json
 import pathlib
 import re
@@ -31,6 +30,7 @@ from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesW
                              read_time_series, write_pvd, write_vtk_cells)
 from coupling.output.series import Axis
 from coupling.output.network import write_contacts_dump, write_network_data
+from coupling.output.record import software_versions
 from structural.angles import SECTOR_ANGLES, SECTORS
 
 #: The named second axes of the series' vector columns (netCDF dimensions).
@@ -198,13 +198,3 @@ def _vtk_entries(folder: pathlib.Path) -> list[tuple[float, str]]:
 
     return [(float(t), f) for t, f in re.findall(r'timestep="([^"]+)"[^>]*file="([^"]+)"', pvd.read_text())]
 
-
-def software_versions() -> dict[str, str]:
-    names = ("cavein", "lammps", "mpi4py", "numpy", "scipy", "scikit-fem", "h5py")
-    versions = {}
-    for name in names:
-        try:
-            versions[name] = md.version(name)
-        except md.PackageNotFoundError:
-            versions[name] = "not installed"
-    return versions

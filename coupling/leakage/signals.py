@@ -31,6 +31,8 @@ import threading
 import time
 from typing import Callable, Iterator
 
+from mpi4py import MPI
+
 #: Exit code of a run stopped by SIGTERM or SIGINT (documented in the README).
 EXIT_INTERRUPTED = 5
 
@@ -165,8 +167,6 @@ class StopSignals:
         KeyboardInterrupt on every rank if one was signalled twice and :data:`HARD_STOP` is off."""
         local = min(len(self.received), 2)
         if self.comm is not None and self.comm.size > 1:
-            from mpi4py import MPI
-
             local = self.comm.allreduce(local, op=MPI.MAX)
         if local == 2:
             raise KeyboardInterrupt(f"{self.signal_name()} twice: stopped without a checkpoint")

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import datetime
 import hashlib
+import importlib.metadata as md
 import json
 import os
 import pathlib
@@ -28,6 +29,7 @@ import subprocess
 import sys
 from typing import Any
 
+from coupling.lammps.plugin import plugin_path
 from coupling.output.atomic import atomic_path, write_json_atomic
 
 RUN_JSON = "run.json"
@@ -39,12 +41,24 @@ def now() -> str:
     return datetime.datetime.now().astimezone().isoformat(timespec="seconds")
 
 
+def software_versions() -> dict[str, str]:
+    """The installed versions of the packages a run's numbers depend on."""
+    names = ("cavein", "lammps", "mpi4py", "numpy", "scipy", "scikit-fem", "h5py")
+    found = {}
+    for name in names:
+        try:
+            found[name] = md.version(name)
+        except md.PackageNotFoundError:
+            found[name] = "not installed"
+    return found
+
+
 def versions() -> dict[str, str]:
     """Python, the platform, the MPI library and the packages a run's numbers depend on."""
-    from coupling.leakage.outputs import software_versions
-
     found = {"python": sys.version.split()[0], "platform": platform.platform(), **software_versions()}
     try:
+        # Imported here: importing mpi4py starts MPI, and only a session being recorded needs
+        # the library's name (software_versions, in every summary, and reading a record do not).
         from mpi4py import MPI
 
         found["mpi_library"] = MPI.Get_library_version().splitlines()[0].strip()
@@ -72,8 +86,6 @@ def git_commit() -> dict[str, Any] | None:
 
 def plugin_record() -> dict[str, str | None]:
     """Path and sha256 of the LAMMPS plugin the run loads."""
-    from coupling.lammps.plugin import plugin_path
-
     try:
         path = plugin_path()
     except FileNotFoundError as error:

@@ -18,8 +18,8 @@ from dataclasses import asdict
 
 import numpy as np
 
-from coupling.leakage.outputs import software_versions
 from coupling.output.atomic import write_json_atomic
+from coupling.output.record import software_versions
 
 FORMAT, FORMAT_VERSION = "cavein summary", 1
 
