@@ -32,11 +32,19 @@ def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
     shared = {k: v for k, v in model_variables(strata).items()}
     pack = lmp("strata_pack.in", dict(shared, data=tmp_path / "loose.data", scale=cloud.scale,
                                       expand_steps=300, relax_steps=100, settle_steps=200, settle_speed=1e-3,
-                                      grow_steps=100, core_r=strata.tunnel_geometry.radius + 1e-3,
-                                      out_restart=tmp_path / "bed.restart", out_data=tmp_path / "bed.data"),
+                                      out_restart=tmp_path / "level.restart", out_data=tmp_path / "level.data"),
                tmp_path)
     assert pack.returncode == 0, pack.stdout[-2000:] + pack.stderr
-    assert (tmp_path / "bed.data").is_file() and (tmp_path / "bed.restart").is_file()
+    assert (tmp_path / "level.data").is_file() and (tmp_path / "level.restart").is_file()
+    # The tunnel cut and the rest after it run in one instance (the floor servo, which runs
+    # between them from Python, is left out: the floor stays where it is).
+    both = tmp_path / "tunnel_and_rest.in"
+    both.write_text(f"include {deck_folder() / 'strata_tunnel.in'}\ninclude {deck_folder() / 'strata_tunnel_rest.in'}\n")
+    tunnel = lmp(both, dict(shared, level=tmp_path / "level.restart", r_min=strata.particles.d_min / 2,
+                            density=strata.particles.density, settle_steps=200, settle_speed=1e-3,
+                            out_restart=tmp_path / "bed.restart", out_data=tmp_path / "bed.data"), tmp_path)
+    assert tunnel.returncode == 0, tunnel.stdout[-2000:] + tunnel.stderr
+    assert "tunnel cut:" in tunnel.stdout and (tmp_path / "bed.data").is_file()
     bond = lmp("strata_bond.in", dict(shared, bed=tmp_path / "bed.data", bed_format="data", bonding="yes",
                                       gap_tolerance=0.1, tensile_strength=36, shear_strength=36, bond_area=0,
                                       static_gamma=100, static_steps=200, settle_speed=1e-4,

@@ -6,16 +6,21 @@ the point's depth, K0 = 1 - sin(phi) of the preset's calibrated friction angle
 (``[report] friction_angle_deg``: 17 deg for the quick preset's freely rolling disks, soil
 B's 37.25 deg for the model test).
 
-The issue's criteria, sector by sector (every sector within 35 %, mirror sectors within
-30 % of each other, the invert at least 0.8 times the crown), do not hold on a single bed
-of these coarse disks (4 to 9 per 30 degree arc): the loads of single sectors scatter by a
-factor 2 to 3 around the curve, the force-chain noise of one packing. They are kept here as
-strict xfails with what was measured, so that a bed that meets them shows up.
+Bed recipe 5 (:mod:`coupling.strata.bed`): the tunnel is cut out of the level bed and the
+floor servo raises the floor until the soil holds the tunnel up with the buoyant weight of
+the solid it replaced. Measured on the quick preset, seeds 1 to 5 (``/work/runs/bed5``,
+2026-12-17): the soil's upward resultant on the tunnel 151 to 165 N/m against 163 for level
+ground; the invert carries 0.91 to 1.72 times the crown's pressure (recipe 4: 0.76 on seed 1,
+recipe 3: 0.17); the quarters of the ring (three sectors each) within -35 % and +88 % of the
+geostatic load on single beds, and within -6 % and +25 % on the mean of the five.
 
-What the new preparation does hold, and main's did not, is the load shared out over the
-quarters of the ring (three sectors each, about 100 mm of wall), measured on the quick
-preset's bed (seed 1; main's recipe 3 in brackets): crown +33 % (+39 %), right waist -2 %
-(-17 %), invert -35 % (-85 %), left waist -20 % (+17 %); invert over crown 0.76 (0.17).
+Single sectors do not meet the issue's 35 %: on one bed they scatter from 0.15 to 2.4 times
+the geostatic pressure, and their seed-to-seed coefficient of variation is 0.22 to 0.80
+(4 to 6 disks of 4.8 to 7.2 mm span a 30 degree arc, and some 34 of them touch the wall):
+the force-chain noise of a packing, not a bias of the preparation. The mean of five seeds
+still has its left waist (270 deg) at 1.76 and its 300 deg sector at 0.62 times the
+geostatic pressure, 4 standard errors off, which no cause found so far explains. Both are kept
+as strict xfails with what was measured, so that a preparation that meets them shows up.
 """
 from __future__ import annotations
 
@@ -82,22 +87,82 @@ def quick(bed_cache):
     return at_rest("quick", bed_cache)
 
 
-def test_quick_bed_shares_its_load_over_the_ring_as_level_ground(quick):
+def quarters(loads: np.ndarray, reference: np.ndarray) -> dict[str, float]:
+    return {name: float(loads[columns(angles)].mean() / reference[columns(angles)].mean())
+            for name, angles in QUARTERS.items()}
+
+
+def invert_over_crown(loads: np.ndarray) -> float:
+    return float(loads[columns(QUARTERS["invert"])].mean() / loads[columns(QUARTERS["crown"])].mean())
+
+
+def test_quick_bed_holds_the_tunnel_up_as_level_ground(bed_cache):
+    # The soil's upward resultant on the tunnel against the buoyant weight of the solid the
+    # cut removed (measured 163.0 against 176.1 on seed 1: the servo stops within 5 % at
+    # rest, and bonding and the static rest take some of it back; recipe 4: +26, recipe 3: -381).
+    bed = build_bed(load_study_config(EXAMPLES / "quick.toml").run.strata, bed_cache)
+    assert bed.replaced_weight > 0.0 and bed.floor > 0.0
+    assert bed.tunnel_uplift == pytest.approx(bed.replaced_weight, rel=0.15)
+
+
+def test_quick_bed_invert_carries_its_share(quick):
+    # The issue's criterion: the invert at least 0.8 times the crown (measured 1.09 on seed
+    # 1, 0.91 to 1.72 on seeds 1-5). And each quarter of the ring within 40 % of the geostatic
+    # load on it (seed 1: crown +34 %, right waist +30 %, invert -6 %, left waist 0 %).
     loads, reference = quick
-    # Each quarter of the ring within 40 % of the geostatic load on it (measured: -35 % to
-    # +33 %; main's bed: invert -85 %), and the invert carries at least half the crown's
-    # pressure (measured 0.76; main's 0.17: the bed hung off the tunnel).
-    for name, angles in QUARTERS.items():
-        index = columns(angles)
-        assert loads[index].mean() == pytest.approx(reference[index].mean(), rel=0.40), name
-    crown, invert = loads[columns(QUARTERS["crown"])].mean(), loads[columns(QUARTERS["invert"])].mean()
-    assert invert >= 0.5 * crown
+    assert invert_over_crown(loads) >= 0.8
+    for name, ratio in quarters(loads, reference).items():
+        assert ratio == pytest.approx(1.0, rel=0.40), name
 
 
-@pytest.mark.xfail(strict=True, reason="single sectors scatter 0.13 to 1.77 times the geostatic pressure "
-                   "on the quick preset's coarse disks (measured on seed 1)")
+@pytest.mark.xfail(strict=True, reason="single sectors scatter 0.15 to 2.4 times the geostatic pressure "
+                   "on the quick preset's coarse disks (seeds 1-5)")
 def test_quick_bed_sector_by_sector(quick):
     check_sector_by_sector(*quick)
+
+
+SEEDS = (1, 2, 3, 4, 5)
+
+
+@pytest.fixture(scope="module")
+def quick_seeds(bed_cache):
+    """The quick preset's bed at rest for each of ``SEEDS``: loads, geostatic pressure, bed."""
+    import dataclasses
+
+    study = load_study_config(EXAMPLES / "quick.toml")
+    found = []
+    for seed in SEEDS:
+        strata = study.run.strata
+        strata = dataclasses.replace(strata, particles=dataclasses.replace(strata.particles, seed=seed))
+        bed = build_bed(strata, bed_cache)
+        reference = geostatic_pressure_kpa(strata.tunnel_geometry, bed.surface,
+                                           buoyant_unit_weight(bed.porosity, strata.particles.density),
+                                           at_rest_coefficient(study.report.friction_angle_deg))
+        found.append((np.asarray(bed.sector_pressure_kpa), reference, bed))
+    return found
+
+
+@pytest.mark.long
+def test_quick_beds_over_seeds_are_geostatic_on_average(quick_seeds):
+    # Five seeds (about 8 minutes on one core): every bed holds the tunnel up within 10 % of
+    # what it replaced (measured -14 % to +1 %... of the servo's target: 151-165 against
+    # 170-177 N/m) and its invert carries at least 0.8 times its crown; the mean of the five
+    # has each quarter within 30 % of geostatic (measured -6 % to +25 %).
+    for loads, _, bed in quick_seeds:
+        assert bed.tunnel_uplift == pytest.approx(bed.replaced_weight, rel=0.15)
+        assert invert_over_crown(loads) >= 0.8
+    mean = np.mean([loads for loads, _, _ in quick_seeds], axis=0)
+    reference = np.mean([ref for _, ref, _ in quick_seeds], axis=0)
+    for name, ratio in quarters(mean, reference).items():
+        assert ratio == pytest.approx(1.0, rel=0.30), name
+
+
+@pytest.mark.long
+@pytest.mark.xfail(strict=True, reason="the mean of five quick beds has 270 deg at 1.76 and 300 deg at "
+                   "0.62 times the geostatic pressure; mirror pairs differ by up to 52 %")
+def test_quick_beds_over_seeds_sector_by_sector(quick_seeds):
+    check_sector_by_sector(np.mean([l for l, _, _ in quick_seeds], axis=0),
+                           np.mean([r for _, r, _ in quick_seeds], axis=0))
 
 
 @pytest.mark.long

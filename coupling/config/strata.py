@@ -17,10 +17,15 @@ from coupling.geometry.tunnel import TunnelGeometry, opening_arc
 from structural.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections, setting,
                                switch, whole, within)
 
-BED_RECIPE = 4
+BED_RECIPE = 5
 """Version of the bed-building procedure, part of the bed key (3: disk masses and the
 packing's overlap test computed without numpy's CPU-dependent SIMD paths; 4: the bed is
-settled as level ground and the tunnel put into it afterwards, :mod:`coupling.strata.bed`)."""
+settled as level ground and the tunnel put into it afterwards; 5: the tunnel is cut out of
+the level bed, each disk the wall line crosses keeping its part outside,
+:mod:`coupling.strata.bed`)."""
+
+LEVEL_RECIPE = 1
+"""Version of the level bed's procedure (``strata_pack.in``), part of :meth:`StrataConfig.level_key`."""
 
 RES_MINIMUM = 10.0
 """Deisman's particle-size check: below this the particle size changes the soil's response."""
@@ -250,6 +255,14 @@ class StrataConfig:
         inner = TunnelGeometry(ring.cx, ring.cy, ring.radius - edge)
         ends = [tuple(float(v) for v in inner.point(self.opening.centre_deg + side * half)) for side in (-1, 1)]
         return ends[0], ends[1], edge
+
+    def level_key(self) -> str:
+        """A short hash of what shapes the level bed the tunnel is cut from: box, disks, contacts."""
+        payload = {name: asdict(getattr(self, name)) for name in ("domain", "particles", "contacts")}
+        if self.contacts.rolling_friction == 0:
+            del payload["contacts"]["rolling_friction"]
+        payload["level_recipe"] = LEVEL_RECIPE
+        return hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
     def bed_key(self) -> str:
         """A short hash of everything that shapes the consolidated, bonded bed (not the opening)."""

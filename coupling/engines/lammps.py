@@ -20,11 +20,12 @@ from coupling.lammps.wall import wall_contacts
 from coupling.strata.bed import model_variables, open_bed
 
 
-def leak_variables(config, setup, out: pathlib.Path) -> dict[str, object]:
-    """Variables of ``strata_leak.in`` for this run (``setup``: the run's flow set-up)."""
+def leak_variables(config, setup, out: pathlib.Path, floor: float = 0.0) -> dict[str, object]:
+    """Variables of ``strata_leak.in`` for this run (``setup``: the run's flow set-up; ``floor``:
+    the bed's floor height, m)."""
     g = setup.grid
     steps = config.steps_per_interval
-    return dict(model_variables(config.strata, dt=config.timestep, damping=config.leakage_damping),
+    return dict(model_variables(config.strata, dt=config.timestep, damping=config.leakage_damping, floor=floor),
                 grid=f"{g.x0} {g.y0} {g.dx} {g.dy} {g.nx} {g.ny}", water_table=config.water_table,
                 # A disk counts as inrush once its centre is a smallest radius inside the ring.
                 inrush_r=inrush_radius(config),
@@ -96,7 +97,7 @@ class LammpsEngine:
         log = out / ("log.lammps" if not resume else "log.resume.lammps")
         lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
         try:
-            variables = leak_variables(config, setup, out)
+            variables = leak_variables(config, setup, out, floor=bed.floor)
             variables.update(bed=start_file, bed_format="restart", fresh="no" if resume else "yes")
             run_deck(lmp, "strata_leak.in", variables)
             if opened:

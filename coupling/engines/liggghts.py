@@ -132,13 +132,16 @@ class LiggghtsEngine:
         else:
             disks, first_step, removed = read_disks_from_restart(start_file), 0, 0
         return cls.from_disks(config, setup.grid, out, disks, first_step=first_step, removed_before=removed,
-                              opened=opened, drag_every=drag_every, log_name="log.resume.liggghts" if resume else None)
+                              opened=opened, drag_every=drag_every, log_name="log.resume.liggghts" if resume else None,
+                              floor=bed.floor)
 
     @classmethod
     def from_disks(cls, config, grid: CellGrid, out: pathlib.Path, disks: dict[str, np.ndarray], *,
                    first_step: int = 0, removed_before: int = 0, opened: bool = False,
-                   drag_every: int | None = None, log_name: str | None = None) -> "LiggghtsEngine":
-        """The engine on the disks ``disks`` (arrays ``id, x, v, omega, radius, rmass``)."""
+                   drag_every: int | None = None, log_name: str | None = None,
+                   floor: float = 0.0) -> "LiggghtsEngine":
+        """The engine on the disks ``disks`` (arrays ``id, x, v, omega, radius, rmass``), the box
+        floor at height ``floor`` (m; the bed's, :attr:`coupling.strata.bed.Bed.floor`)."""
         if config.strata.bonds.enabled:
             raise ValueError(f"engine = 'liggghts' has no bonded-particle model: set {toml_name(Bonds, 'enabled')} "
                              "= false (or use engine = 'lammps' for bonded soil)")
@@ -148,7 +151,7 @@ class LiggghtsEngine:
             raise ValueError(f"drag_every = {drag_every} steps is out of range: must be >= 1")
         folder = out / "liggghts"
         folder.mkdir(parents=True, exist_ok=True)
-        variables = _deck_variables(config, out, folder, disks, first_step)
+        variables = _deck_variables(config, out, folder, disks, first_step, floor)
         process = LiggghtsProcess(out / (log_name or "log.liggghts"))
         try:
             decks = deck_folder()
@@ -306,7 +309,7 @@ def _half_depth(config) -> float:
     return config.strata.particles.d_max
 
 
-def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, first_step: int):
+def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, first_step: int, floor: float = 0.0):
     strata = config.strata
     ring = strata.tunnel_geometry
     half = _half_depth(config)
@@ -316,8 +319,8 @@ def _deck_variables(config, out: pathlib.Path, folder: pathlib.Path, disks, firs
     stl = write_ring_stl(folder / "ring.stl", ring, half)
     steps = config.steps_per_interval
     names = ("width", "kn", "ks", "friction", "wall_kn", "wall_ks", "wall_friction", "damping", "skin",
-             "tunnel_cx", "tunnel_cy", "dt")
-    model = model_variables(strata, dt=config.timestep, damping=config.leakage_damping)
+             "tunnel_cx", "tunnel_cy", "dt", "ylo")
+    model = model_variables(strata, dt=config.timestep, damping=config.leakage_damping, floor=floor)
     ced = config.coupling.liggghts_cohesion
     return dict({k: model[k] for k in names}, data=data, ring_stl=stl,
                 cohesion="sjkr" if ced > 0 else "off", cohesion_energy_density=ced,

@@ -7,35 +7,37 @@ to a static rest; ``at_rest.restart`` holds that state, where the leakage stage 
 the loads in ``bed.json`` are measured on it. ``bed.json`` is written last, atomically: a
 folder without it is an unfinished build and is built again.
 
-Stage 1 (packing and consolidation, the costly part) does not depend on the bonds, so its
-result is also kept in ``<cache>/pack-<key>/`` (``bed.restart``, ``bed.data``, ``pack.json``),
-keyed by everything but the bonds: beds that differ only in their bonds (a calibration or
-a sweep over bond strength) are bonded from the same consolidated packing.
+The stages before are kept too, each in its own folder and reused by every bed that shares
+it, so that a build killed in a later stage starts from the last finished one: stage 1,
+``<cache>/level-<key>/`` (``level.restart``, ``level.json``), the level bed, keyed by the box,
+disks and contacts alone (the costly part); stage 1b, ``<cache>/pack-<key>/`` (``bed.restart``,
+``bed.data``, ``pack.json``), the tunnel cut into it, keyed by everything but the bonds, so
+that beds which differ only in their bonds (a calibration, a sweep over bond strength) are
+bonded from the same packing. Stage 2 starts from the restart, so the contacts keep their
+tangential history: from the data file the bed re-settled and lost a quarter of the load the
+floor servo had put on the invert (quick preset, 5 seeds: the soil's upward resultant on the
+tunnel 108 to 144 N/m against 151 to 165 from the restart; level ground 163).
 
-How the tunnel gets into the bed (``lammps_inputs/strata_pack.in``, recipe 4 of
+How the tunnel gets into the bed (``lammps_inputs/strata_tunnel.in``, recipe 5 of
 :data:`coupling.config.strata.BED_RECIPE`). The bed is packed and settled as level ground,
-without the tunnel; then the disks whose centres lie within ``CORE_MARGIN d_min`` of the
-tunnel's radius are deleted, the wall grows (frictionless) from the largest circle clear
-of the rest to its radius, the bed settles again, and stage 2 bonds it at rest.
+without the tunnel (``strata_pack.in``). The tunnel is then cut out of it: disks wholly inside
+the wall go, and each disk the wall line crosses is replaced by the largest disk inside its
+part outside the wall (tangent to the wall on its radial line, its outer edge where it was;
+parts under ``d_min / 2`` go, so the timestep stands). The wall, at its radius, then touches
+the bed with no overlap, and the bed rests against it under gravity and buoyancy.
 
-Why. Beds up to recipe 3 were packed and settled around the fixed wall: the column below
-the tunnel compacted away from the invert while the soil above settled onto the crown, so
-at rest the ring was loaded like a rigid conduit in a settling fill (quick preset: the
-three invert sectors 0.62 kPa against 3.64 at the crown; the soil's vertical resultant on
-the tunnel, summed from the sector normal loads, pointed down, -381 N/m, where level ground
-would hold it up with the buoyant weight of the soil it replaces, gamma' pi R^2 = 164 N/m). Settled first, the bed carries
-its weight geostatically; what the tunnel then takes from it depends only on how the wall
-meets the disks that straddle its line. A servo that lowers the tunnel cannot help: the
-tunnel must end where the config puts it, and moving it back is the elastic reverse of
-the servo. Growing the wall from inside, so that every straddling disk is pushed out, jams
-them against the dense bed below (deleting only the centres inside the radius: invert
-sectors 13.5 kPa against 3.1 at the crown, resultant +898 N/m); deleting every disk within
-d_min / 2 beyond it leaves the invert hanging again (-86 N/m). The margin is therefore a
-setting, not a law: 0.375 d_min gave +264 N/m (invert over crown 1.56), 0.425 d_min +26
-N/m (0.76), each on one quick bed, and 0.425 is kept, the side that does not overload the
-invert. The 12 sector loads of a single bed still scatter far more than 35 % around the
-geostatic curve on these coarse disks (4 to 9 per sector arc): the force-chain noise of one
-packing, which no choice of the margin removes (README, "The bed at rest").
+Why. A wall put into a bed in equilibrium should take over what the deleted disks carried
+and move nothing else (a "wished-in-place" tunnel). Recipe 3 packed and settled the bed
+around the fixed wall: the column below compacted away from the invert while the soil above
+settled onto the crown, a rigid conduit in a settling fill (quick preset: invert sectors 0.62
+kPa against 3.64 at the crown). Recipe 4 deleted the disks whose centres lay within 0.425
+d_min beyond the radius and grew the wall from inside: the growth pushed every disk that
+still crossed the line (up to 1.44 mm on the model test's 5 mm disks) into the dense bed,
+which jammed them (model test: three contacts carried 2.8 of the wall's 4.1 kN/m, 28 and 47
+kPa at 210 and 240 deg against 6 geostatic), and the margin left a gap elsewhere (27
+contacts on the whole ring); the margin was a setting, chosen between overloading and
+unloading the invert. The cut moves no disk inward or outward: what a crossed disk loses is
+the part the tunnel now occupies, and its outer contacts keep their overlaps.
 """
 from __future__ import annotations
 
@@ -59,13 +61,13 @@ from coupling.lammps.measure import bed_porosity, bed_surface, bed_weight, wall_
 from coupling.lammps.plugin import DarcyDragFix, load_plugin
 from coupling.lammps.wall import wall_contacts
 from coupling.output.atomic import write_json_atomic
+from coupling.strata.floor_servo import raise_floor, upward_resultant
+from coupling.strata.geostatic import GRAVITY
 from coupling.strata.packing import loose_cloud
 from coupling.strata.sectors import sector_loads
 
 EXPAND_TIME = 0.02      # s: radius growth from the loose cloud to full size
 RELAX_TIME = 0.01       # s: frictionless relaxation in the closed box
-GROW_TIME = 0.05        # s: growth of the tunnel wall to its radius in the consolidated bed
-CORE_MARGIN = 0.425     # x d_min: how far beyond the tunnel's radius disk centres are deleted
 MAX_SETTLE_TIME = 1.0   # s: upper bound on settling under gravity
 SETTLE_SPEED = 1e-3     # m/s: rms speed below which the bed counts as at rest
 STATIC_TIME = 0.6       # s: longest final phase under viscous damping only (0.3 left the tiny
@@ -77,6 +79,12 @@ STATIC_RELAXATION = 3e-4  # s: relaxation time m/gamma of a mean disk in that ph
 @dataclass(frozen=True)
 class Bed:
     """A consolidated bed on disk and what was measured of it (SI units; forces per metre).
+
+    ``floor`` is the height of the box floor (m), raised when the tunnel went in
+    (:mod:`coupling.strata.floor_servo`); every stage on this bed puts its floor there.
+    ``replaced_weight`` is the buoyant weight of the solid the tunnel replaced and
+    ``tunnel_uplift`` the soil's upward resultant on the tunnel at rest (N/m): equal in level
+    ground.
 
     ``weight`` is the disks' weight and ``buoyancy`` the upward force of the pore water on
     them; at rest the walls carry the difference (``wall_reaction``).
@@ -95,6 +103,9 @@ class Bed:
     sector_pressure_kpa: tuple[float, ...]
     bonds: int = 0
     res: float = 0.0
+    floor: float = 0.0
+    replaced_weight: float = 0.0
+    tunnel_uplift: float = 0.0
 
     @property
     def restart(self) -> pathlib.Path:
@@ -118,16 +129,17 @@ def mean_disk_mass(config: StrataConfig) -> float:
 
 
 def model_variables(config: StrataConfig, dt: float | None = None,
-                    damping: float | None = None) -> dict[str, object]:
+                    damping: float | None = None, floor: float = 0.0) -> dict[str, object]:
     """Deck variables every strata stage shares: box, tunnel wall, contacts, timestep, damping.
 
     A stage that runs at its own timestep ``dt`` (s) or PFC local ``damping`` passes them
     here; left out, they are the bed stages' (:func:`stable_timestep`, ``contacts.damping``).
+    ``floor`` (m) is the height of the box floor: a bed's :attr:`Bed.floor` once the tunnel is in.
     """
     ring, c = config.tunnel_geometry, config.contacts
     dt = stable_timestep(config) if dt is None else dt
     damping = c.damping if damping is None else damping
-    return dict(dt=dt, width=config.domain.width, height=config.domain.height,
+    return dict(dt=dt, width=config.domain.width, height=config.domain.height, ylo=floor,
                 gamma_w=GAMMA_W,
                 tunnel_cx=ring.cx, tunnel_cy=ring.cy, tunnel_r=ring.radius,
                 kn=c.kn, ks=c.ks, friction=c.friction, wall_kn=c.wall_kn, wall_ks=c.wall_ks,
@@ -137,14 +149,20 @@ def model_variables(config: StrataConfig, dt: float | None = None,
 
 def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
                    folder: pathlib.Path) -> dict[str, object]:
-    """The variables of ``strata_pack.in`` for this model."""
+    """The variables of ``strata_pack.in`` (the level bed) for this model."""
     dt = stable_timestep(config)
     return dict(model_variables(config), data=loose_data, scale=scale,
                 expand_steps=int(EXPAND_TIME / dt), relax_steps=int(RELAX_TIME / dt),
                 settle_steps=int(MAX_SETTLE_TIME / dt), settle_speed=SETTLE_SPEED,
-                grow_steps=int(GROW_TIME / dt),
-                core_r=config.tunnel_geometry.radius + CORE_MARGIN * config.particles.d_min,
-                out_restart=folder / "bed.restart", out_data=folder / "bed.data")
+                out_restart=folder / "level.restart", out_data=folder / "level.data")
+
+
+def tunnel_variables(config: StrataConfig, level: pathlib.Path, folder: pathlib.Path) -> dict[str, object]:
+    """The variables of ``strata_tunnel.in`` (the tunnel cut out of the level bed ``level``)."""
+    dt = stable_timestep(config)
+    return dict(model_variables(config), level=level, r_min=config.particles.d_min / 2,
+                density=config.particles.density, settle_steps=int(MAX_SETTLE_TIME / dt),
+                settle_speed=SETTLE_SPEED, out_restart=folder / "bed.restart", out_data=folder / "bed.data")
 
 
 def open_bed(config: StrataConfig, bed: "Bed", log: pathlib.Path | None = None, comm=None,
@@ -162,7 +180,7 @@ def open_bed(config: StrataConfig, bed: "Bed", log: pathlib.Path | None = None, 
     if not setup:
         return lmp, library
     path = bed.data if source == "data" else bed.at_rest
-    run_deck(lmp, "strata_state.in", dict(model_variables(config), bed=path, bed_format=source))
+    run_deck(lmp, "strata_state.in", dict(model_variables(config, floor=bed.floor), bed=path, bed_format=source))
     return lmp, library
 
 
@@ -183,15 +201,25 @@ def pack_key(config: StrataConfig) -> str:
 
 
 def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
-    """Reuse the bed of ``config`` from ``cache`` or build it (collective under MPI)."""
+    """Reuse the bed of ``config`` from ``cache`` or build it (collective under MPI).
+
+    Three folders of ``cache``, each reused by the beds that share it: ``level-<key>`` (the
+    level bed: box, disks, contacts), ``pack-<key>`` (the tunnel cut into it, unbonded) and
+    ``bed-<key>`` (bonded, at rest). A build killed in a later stage starts from the last
+    finished one.
+    """
     folder = cache / f"bed-{config.bed_key()}"
     existing = load_bed(folder)
     if existing is not None:
         return existing
+    level_folder = cache / f"level-{config.level_key()}"
+    level = _load_record(level_folder / "level.json")
+    if level is None:
+        level = _pack_level(config, level_folder, comm)
     pack_folder = cache / f"pack-{pack_key(config)}"
-    packed = _load_pack(pack_folder)
+    packed = _load_record(pack_folder / "pack.json")
     if packed is None:
-        packed = _pack(config, pack_folder, comm)
+        packed = _cut_tunnel(config, level_folder, level, pack_folder, comm)
     rank = 0 if comm is None else comm.rank
     if rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -201,7 +229,8 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
         comm.Barrier()
     bed = Bed(folder=folder, key=config.bed_key(), atoms=packed["atoms"], porosity=packed["porosity"],
               surface=packed["surface"], timestep=stable_timestep(config), settle_time=packed["settle_time"],
-              weight=0.0, buoyancy=0.0, wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res)
+              weight=0.0, buoyancy=0.0, wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res,
+              floor=packed["floor"], replaced_weight=packed["floor_target_N_per_m"])
     bed = bring_to_rest(config, bed, comm)
     if rank == 0:
         write_json_atomic(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
@@ -209,13 +238,17 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     return bed
 
 
-def _load_pack(folder: pathlib.Path) -> dict | None:
-    record = folder / "pack.json"
-    return json.loads(record.read_text()) if record.is_file() else None
+def _load_record(path: pathlib.Path) -> dict | None:
+    return json.loads(path.read_text()) if path.is_file() else None
 
 
-def _pack(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
-    """Stage 1 (``strata_pack.in``): pack, consolidate; ``pack.json`` records what was measured."""
+def _lammps(folder: pathlib.Path, log: str, comm=None):
+    args = ["-log", str(folder / log), "-screen", "none", "-nocite"]
+    return lammps.lammps(cmdargs=args) if comm is None else lammps.lammps(comm=comm, cmdargs=args)
+
+
+def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
+    """Stage 1 (``strata_pack.in``): pack and consolidate level ground; ``level.json`` records it."""
     rank = 0 if comm is None else comm.rank
     if rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -228,18 +261,46 @@ def _pack(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
         scale = None
     if comm is not None:
         scale = comm.bcast(scale, root=0)
-    args = ["-log", str(folder / "pack.log"), "-screen", "none", "-nocite"]
-    lmp = lammps.lammps(cmdargs=args) if comm is None else lammps.lammps(comm=comm, cmdargs=args)
+    lmp = _lammps(folder, "level.log", comm)
     try:
-        library = load_plugin(lmp)
+        load_plugin(lmp)
         run_deck(lmp, "strata_pack.in", pack_variables(config, folder / "loose.data", scale, folder))
-        settle_time = lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME)
-        surface = bed_surface(lmp)
-        porosity = bed_porosity(lmp, library, config, surface)
-        atoms = int(lmp.get_natoms())
+        level = dict(atoms=int(lmp.get_natoms()), settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME))
     finally:
         lmp.close()
-    packed = dict(atoms=atoms, porosity=porosity, surface=surface, settle_time=settle_time)
+    if rank == 0:
+        write_json_atomic(folder / "level.json", level)
+    return level
+
+
+def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, folder: pathlib.Path,
+                comm=None) -> dict:
+    """Stage 1b (``strata_tunnel.in``, :mod:`coupling.strata.floor_servo`,
+    ``strata_tunnel_rest.in``): cut the tunnel out of the level bed, raise the floor until the
+    tunnel carries the soil it replaced, let the bed rest; ``pack.json`` records it."""
+    rank = 0 if comm is None else comm.rank
+    if rank == 0:
+        folder.mkdir(parents=True, exist_ok=True)
+    if comm is not None:
+        comm.Barrier()
+    lmp = _lammps(folder, "pack.log", comm)
+    try:
+        library = load_plugin(lmp)
+        variables = tunnel_variables(config, level_folder / "level.restart", folder)
+        run_deck(lmp, "strata_tunnel.in", variables)
+        # The buoyant weight of the solid the cut removed: what level ground held up there.
+        target = lmp.extract_variable("removed_area") * (config.particles.density * GRAVITY - GAMMA_W)
+        servo = raise_floor(lmp, config, target, variables["dt"], variables["settle_steps"], SETTLE_SPEED)
+        run_deck(lmp, "strata_tunnel_rest.in", variables)
+        surface = bed_surface(lmp)
+        packed = dict(atoms=int(lmp.get_natoms()), porosity=bed_porosity(lmp, library, config, surface),
+                      surface=surface, settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME),
+                      level_atoms=level["atoms"], cut_disks=int(lmp.extract_variable("cut_count")),
+                      floor=servo.rise, floor_target_N_per_m=servo.target,
+                      floor_reached_N_per_m=servo.reached, floor_moves=servo.moves, floor_servo_time=servo.time,
+                      resultant_at_rest_N_per_m=upward_resultant(lmp))
+    finally:
+        lmp.close()
     if rank == 0:
         write_json_atomic(folder / "pack.json", packed)
     return packed
@@ -251,7 +312,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     try:
         b = config.bonds
         run_deck(lmp, "strata_bond.in", dict(
-            model_variables(config), bed=bed.data, bed_format="data",
+            model_variables(config, floor=bed.floor), bed=bed.restart, bed_format="restart",
             bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance, **b.deck_variables(),
             static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
             static_steps=int(STATIC_TIME / bed.timestep), settle_speed=STATIC_SPEED,
@@ -260,7 +321,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
         return dataclasses.replace(
             bed, bonds=int(bond_counts(lmp)["intact"]), weight=bed_weight(lmp),
             buoyancy=DarcyDragFix.attach(lmp, library, "pore_water").total_drag()[1],
-            wall_reaction=wall_reaction(lmp),
+            wall_reaction=wall_reaction(lmp), tunnel_uplift=upward_resultant(lmp),
             sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
     finally:
         lmp.close()

@@ -94,9 +94,9 @@ def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
     """The plan of ``config``'s leakage run and bed build."""
     strata = config.strata
     drawn = int(diameters_for_porosity(strata, np.random.default_rng(strata.particles.seed)).size)
-    # The packing fills the whole box; the bed build then deletes the disks in the tunnel's
-    # core (radius R + CORE_MARGIN d_min): their share of the box's area, on average.
-    core = math.pi * (strata.tunnel_geometry.radius + bed.CORE_MARGIN * strata.particles.d_min) ** 2
+    # The packing fills the whole box; cutting the tunnel out of it deletes the disks inside
+    # the wall (a crossed disk keeps its outer part): their share of the box's area, on average.
+    core = math.pi * strata.tunnel_geometry.radius ** 2
     disks = int(round(drawn * (1.0 - core / soil_area(strata))))
     dt = config.timestep
     steps = config.steps_per_interval
