@@ -61,6 +61,13 @@ def _demo(args: argparse.Namespace) -> int:
 EXIT_USER, EXIT_STOPPED, EXIT_DISK_FULL = 2, 3, 4
 
 
+def _plugin_or_none() -> pathlib.Path | None:
+    try:
+        return plugin_path()
+    except FileNotFoundError:
+        return None
+
+
 def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> int:
     """Run ``work()`` in the run folder ``args.out``: locked, checked against another run and
     the recorded physics (on --resume), described by config.toml and run.json; the exit
@@ -68,7 +75,7 @@ def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> in
     their exit code (on rank 0; every rank returns it)."""
     comm = MPI.COMM_WORLD
     folder = RunFolder.open(args.out, config, document=document, config_file=args.config, resume=args.resume,
-                            force=args.force, comm=comm)
+                            force=args.force, comm=comm, plugin=_plugin_or_none())
     status = 1
     try:
         with last_words(lambda: folder.close(EXIT_INTERRUPTED)):

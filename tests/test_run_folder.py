@@ -31,7 +31,7 @@ def tiny():
 
 def open_folder(folder, config, **options):
     return RunFolder.open(folder, config, document={"coupling": {"duration_s": 0.1}},
-                          config_file=EXAMPLES / "tiny.toml", **options)
+                          config_file=EXAMPLES / "tiny.toml", plugin=plugin_path(), **options)
 
 
 def replace(config, section, **changes):

@@ -29,7 +29,6 @@ import subprocess
 import sys
 from typing import Any
 
-from coupling.lammps.plugin import plugin_path
 from coupling.output.atomic import atomic_path, write_json_atomic
 
 RUN_JSON = "run.json"
@@ -84,13 +83,11 @@ def git_commit() -> dict[str, Any] | None:
     return {"commit": commit, "uncommitted_changes": bool(dirty), "tree": str(source)}
 
 
-def plugin_record() -> dict[str, str | None]:
-    """Path and sha256 of the LAMMPS plugin the run loads."""
-    try:
-        path = plugin_path()
-    except FileNotFoundError as error:
-        return {"path": None, "sha256": None, "error": str(error)}
-    return {"path": str(path), "sha256": hashlib.sha256(path.read_bytes()).hexdigest()}
+def plugin_record(path: pathlib.Path | None) -> dict[str, str | None]:
+    """Path and sha256 of the LAMMPS plugin the run loads (None: no plugin was found)."""
+    if path is None or not pathlib.Path(path).is_file():
+        return {"path": None if path is None else str(path), "sha256": None, "error": "plugin not found"}
+    return {"path": str(path), "sha256": hashlib.sha256(pathlib.Path(path).read_bytes()).hexdigest()}
 
 
 def read_record(folder: pathlib.Path) -> dict | None:
@@ -108,8 +105,9 @@ def read_record(folder: pathlib.Path) -> dict | None:
 
 
 def start_session(folder: pathlib.Path, *, config_file: pathlib.Path | None, document: dict,
-                  resolved: dict, ranks: int, resume: bool) -> dict:
-    """Copy the config into the folder and add this session to ``run.json``; returns the record."""
+                  resolved: dict, ranks: int, resume: bool, plugin: pathlib.Path | None = None) -> dict:
+    """Copy the config into the folder and add this session to ``run.json``; returns the record.
+    ``plugin``: the path of the LAMMPS plugin the run loads, recorded with its sha256."""
     folder = pathlib.Path(folder)
     if config_file is not None:
         with atomic_path(folder / CONFIG_COPY) as partial:
@@ -121,7 +119,7 @@ def start_session(folder: pathlib.Path, *, config_file: pathlib.Path | None, doc
                   config=document, resolved=resolved)
     record["sessions"].append({
         "command": list(sys.argv), "cwd": os.getcwd(), "host": socket.gethostname(), "pid": os.getpid(),
-        "ranks": ranks, "resume": resume, "versions": versions(), "git": git_commit(), "plugin": plugin_record(),
+        "ranks": ranks, "resume": resume, "versions": versions(), "git": git_commit(), "plugin": plugin_record(plugin),
         "started": now(), "ended": None, "exit_status": None})
     write_json_atomic(folder / RUN_JSON, record)
     return record

@@ -76,15 +76,16 @@ class RunFolder:
 
     @classmethod
     def open(cls, folder, config: RunConfig, *, document: dict, config_file=None, resume: bool = False,
-             force: bool = False, comm=None, record: bool = True) -> "RunFolder":
-        """Take ``folder`` for a run of ``config`` (see the module docstring); every rank calls it."""
+             force: bool = False, comm=None, record: bool = True, plugin=None) -> "RunFolder":
+        """Take ``folder`` for a run of ``config`` (see the module docstring); every rank calls it.
+        ``plugin``: the path of the LAMMPS plugin the run loads, for ``run.json``."""
         folder = pathlib.Path(folder)
         rank = 0 if comm is None else comm.rank
         taken, failure = None, None
         if rank == 0:
             try:
                 taken = cls._take(folder, config, document, config_file, resume, force,
-                                  1 if comm is None else comm.size, record)
+                                  1 if comm is None else comm.size, record, plugin)
             except (ValueError, OSError) as error:
                 failure = error
         if comm is not None and comm.size > 1:
@@ -96,7 +97,7 @@ class RunFolder:
         return taken if rank == 0 else cls(folder, None, None)
 
     @classmethod
-    def _take(cls, folder, config, document, config_file, resume, force, ranks, record) -> "RunFolder":
+    def _take(cls, folder, config, document, config_file, resume, force, ranks, record, plugin) -> "RunFolder":
         if resume and force:
             raise RunFolderError("--resume and --force exclude each other: --resume continues the run in "
                                  f"{folder}, --force deletes it")
@@ -127,7 +128,7 @@ class RunFolder:
                         "delete its outputs and start afresh, or choose another --out")
                 clear_outputs(folder)
             started = (start_session(folder, config_file=config_file, document=json_document(document),
-                                     resolved=run_keys(config), ranks=ranks, resume=resume) if record else None)
+                                     resolved=run_keys(config), ranks=ranks, resume=resume, plugin=plugin) if record else None)
         except BaseException:
             lock.release()
             raise
