@@ -154,6 +154,8 @@ def pack_variables(config: StrataConfig, loose_data: pathlib.Path, scale: float,
     return dict(model_variables(config), data=loose_data, scale=scale,
                 expand_steps=int(EXPAND_TIME / dt), relax_steps=int(RELAX_TIME / dt),
                 settle_steps=int(MAX_SETTLE_TIME / dt), settle_speed=SETTLE_SPEED,
+                checkpoint_steps=max(1, int(CHECKPOINT_TIME / dt)), checkpoint_a=folder / CHECKPOINTS[0],
+                checkpoint_b=folder / CHECKPOINTS[1],
                 out_restart=folder / "level.restart", out_data=folder / "level.data")
 
 
@@ -248,29 +250,67 @@ def _lammps(folder: pathlib.Path, log: str, comm=None):
 
 
 def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
-    """Stage 1 (``strata_pack.in``): pack and consolidate level ground; ``level.json`` records it."""
+    """Stage 1 (``strata_pack.in``): pack and consolidate level ground; ``level.json`` records it.
+
+    The settling writes a checkpoint every ``CHECKPOINT_TIME`` to two restart files in turn
+    (a kill while one is written leaves the other); a build that finds one continues from the
+    newest that LAMMPS can read (``strata_pack_resume.in``), so a long bed (``paper.toml``'s)
+    can be built over several sittings.
+    """
     rank = 0 if comm is None else comm.rank
-    if rank == 0:
-        folder.mkdir(parents=True, exist_ok=True)
-        cloud = loose_cloud(config)
-        write_disk_data(folder / "loose.data", cloud.x, cloud.y, cloud.diameter * cloud.scale,
-                        (0.0, config.domain.width, 0.0, config.domain.height),
-                        density=config.particles.density)
-        scale = cloud.scale
+    checkpoints = _checkpoints(folder, comm)
+    for checkpoint in checkpoints:
+        try:
+            level = _run_level(config, folder, comm, "strata_pack_resume.in",
+                               dict(pack_variables(config, folder / "loose.data", 1.0, folder), checkpoint=checkpoint))
+        except Exception as error:      # noqa: BLE001 (LAMMPS raises a bare Exception on a torn file)
+            if "restart" not in str(error).lower():
+                raise
+            continue
+        level["resumed_from"] = checkpoint.name
+        break
     else:
-        scale = None
-    if comm is not None:
-        scale = comm.bcast(scale, root=0)
-    lmp = _lammps(folder, "level.log", comm)
-    try:
-        load_plugin(lmp)
-        run_deck(lmp, "strata_pack.in", pack_variables(config, folder / "loose.data", scale, folder))
-        level = dict(atoms=int(lmp.get_natoms()), settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME))
-    finally:
-        lmp.close()
+        if rank == 0:
+            folder.mkdir(parents=True, exist_ok=True)
+            cloud = loose_cloud(config)
+            write_disk_data(folder / "loose.data", cloud.x, cloud.y, cloud.diameter * cloud.scale,
+                            (0.0, config.domain.width, 0.0, config.domain.height),
+                            density=config.particles.density)
+            scale = cloud.scale
+        else:
+            scale = None
+        if comm is not None:
+            scale = comm.bcast(scale, root=0)
+        level = _run_level(config, folder, comm, "strata_pack.in",
+                           pack_variables(config, folder / "loose.data", scale, folder))
     if rank == 0:
         write_json_atomic(folder / "level.json", level)
+        for name in CHECKPOINTS:
+            (folder / name).unlink(missing_ok=True)
     return level
+
+
+CHECKPOINTS = ("level.checkpoint.a", "level.checkpoint.b")
+CHECKPOINT_TIME = 0.02  # s of settling between two checkpoints of the level bed
+
+
+def _checkpoints(folder: pathlib.Path, comm=None) -> list[pathlib.Path]:
+    """The level bed's checkpoints in ``folder``, newest first (rank 0's view, shared)."""
+    found = None
+    if comm is None or comm.rank == 0:
+        files = [folder / name for name in CHECKPOINTS if (folder / name).is_file()]
+        found = sorted(files, key=lambda path: path.stat().st_mtime, reverse=True)
+    return found if comm is None else comm.bcast(found, root=0)
+
+
+def _run_level(config: StrataConfig, folder: pathlib.Path, comm, deck: str, variables: dict) -> dict:
+    lmp = _lammps(folder, "level.log" if deck == "strata_pack.in" else "level.resume.log", comm)
+    try:
+        load_plugin(lmp)
+        run_deck(lmp, deck, variables)
+        return dict(atoms=int(lmp.get_natoms()), settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME))
+    finally:
+        lmp.close()
 
 
 def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, folder: pathlib.Path,
