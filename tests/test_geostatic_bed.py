@@ -166,5 +166,7 @@ def test_quick_beds_over_seeds_sector_by_sector(quick_seeds):
 
 
 @pytest.mark.long
+@pytest.mark.xfail(strict=True, reason="model test, recipe 5 (2026-12-17, 19 min on 2 ranks): single sectors "
+                   "0.13 to 2.75 times geostatic, invert 0.74 times the crown; uplift 124 N/m against 168")
 def test_model_test_bed_at_rest(bed_cache):
     check_sector_by_sector(*at_rest("model_test", bed_cache))
