@@ -49,8 +49,9 @@ def run_config():
     return RunConfig(strata=bench_config(), coupling=CouplingSettings(cell=0.02))
 
 
-def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path):
-    """An instance set up as ``run_leakage`` sets it up, the wall open, the first field in."""
+def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path, deck: str = "strata_leak.in"):
+    """An instance set up as ``run_leakage`` sets it up, the wall open, the first field in
+    (``deck``: ``strata_leak_regions.in`` for the leakage deck before issue 18's lean step)."""
     from coupling.lammps.decks import run_deck
     from coupling.engines.lammps import leak_variables, open_wall
     from coupling.lammps.plugin import DarcyDragFix
@@ -58,12 +59,12 @@ def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path):
 
     lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
     (scratch / "dumps").mkdir(exist_ok=True)   # the deck's dump writes step 0 regardless
-    variables = leak_variables(config, setup, scratch)
+    variables = leak_variables(config, setup, scratch, floor=bed.floor)
     # No dumps or thermo output inside the timed intervals: only the step and the coupling.
     variables.update(bed=bed.at_rest, bed_format="restart", fresh="yes",
                      dump_every=10 ** 8, thermo_every=10 ** 8)
-    run_deck(lmp, "strata_leak.in", variables)
-    open_wall(lmp, config)
+    run_deck(lmp, deck, variables)
+    open_wall(lmp, config, deck="tunnel_wall_open.in" if deck == "strata_leak_regions.in" else "lean_wall_open.in")
     lmp.command("run 0 post no")
     fix = DarcyDragFix.attach(lmp, library, "water")
     hand_over(fix, setup, comm, config, {})

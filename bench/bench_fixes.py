@@ -14,6 +14,16 @@ removal: ``fix evaporate`` then runs every hundredth of an interval whether or n
 is in the tunnel, and each of its calls forces a neighbour-list rebuild. Its speed against
 the full (gated) case is reported, with the neighbour-list builds of one interval of each.
 
+The lean step (issue 18) is judged against the pair alone: a "pair_only" case keeps the
+contacts, the integration and the neighbour lists and drops every other fix, and runs at a
+millionth of the timestep: without gravity and walls the bed would unload within tens of
+steps and lose the contacts whose cost is the pair's, so the bed is held as it is (a step's
+work does not depend on the timestep; neighbour lists are then never rebuilt, against about
+3 rebuilds in an interval of the full case). The leakage
+deck before the lean step (``strata_leak_regions.in``: region walls, fix gravity, fix
+damping/cundall) runs in the same process, in full and pair-only, so that both decks' step
+over pair-only ratios, and the lean deck's speed over the old one, come from one run.
+
     python bench/bench_fixes.py [--config examples/quick.toml] [--cache DIR] [--steps 300] [--repeats 5]
 """
 from __future__ import annotations
@@ -30,9 +40,13 @@ HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
 QUICK = HERE.parent / "examples" / "quick.toml"
-# The fixes of strata_leak.in (and the files it includes) that act every step.
-# "inrush" is the removal: fix evaporate and its gate, left out together.
-FIXES = ("water", "local_damping", "tunnel_wall", "box_sides", "box_floor", "weight", "flat", "inrush")
+# The fixes of strata_leak.in (and the files it includes) that act every step: "water" is
+# gravity, drag and local damping in one pass; "inrush" is the removal, fix evaporate and its
+# gate, left out together.
+FIXES = ("water", "tunnel_wall", "box_sides", "box_floor", "flat", "inrush")
+# Everything but the pair, the integration (fix move) and the neighbour lists.
+PAIR_ONLY = ("sector_loads", "water", "tunnel_wall", "box_sides", "box_floor", "flat", "inrush_gate", "inrush")
+REGION_PAIR_ONLY = PAIR_ONLY + ("weight", "local_damping")
 
 
 def main() -> None:
@@ -58,11 +72,12 @@ def main() -> None:
     bed = build_bed(config.strata, args.cache.resolve())
     setup = flow_setup(config, bed.porosity)
     scratch = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-fixes-"))
-    cases = ("all",) + FIXES + ("inrush_ungated",)
+    cases = ("all",) + FIXES + ("inrush_ungated", "pair_only", "regions_all", "regions_pair_only")
     steps_per_interval = config.steps_per_interval
     instances = {}
     for case in cases:
-        lmp, _ = start(config, bed, setup, None, scratch / f"{case}.log", scratch)
+        deck = "strata_leak_regions.in" if case.startswith("regions_") else "strata_leak.in"
+        lmp, _ = start(config, bed, setup, None, scratch / f"{case}.log", scratch, deck=deck)
         # The deck's thermo line names fixes; thermo is off inside the blocks anyway.
         lmp.command("thermo_style custom step")
         if case == "inrush_ungated":
@@ -70,13 +85,21 @@ def main() -> None:
             lmp.command("unfix inrush")
             lmp.command(f"fix inrush all evaporate {max(1, steps_per_interval // 100)} 1000000000 "
                         "tunnel_inside 4927")
-            lmp.command("run 0 post no")
         elif case == "inrush":
             lmp.command("unfix inrush_gate")
             lmp.command("unfix inrush")
-            lmp.command("run 0 post no")
-        elif case != "all":
+        elif case in ("pair_only", "regions_pair_only"):
+            for fix in (PAIR_ONLY if case == "pair_only" else REGION_PAIR_ONLY):
+                lmp.command(f"unfix {fix}")
+            # Without gravity and the walls the bed would unload within tens of steps and
+            # its contacts (the pair's cost) fall away; a millionth of the timestep keeps
+            # the bed of the full case while every step still does all its work.
+            lmp.command(f"timestep {config.timestep * 1e-6!r}")
+        elif case not in ("all", "regions_all"):
+            if case == "tunnel_wall":     # fix sector/loads reads the wall's contacts
+                lmp.command("unfix sector_loads")
             lmp.command(f"unfix {case}")
+        if case not in ("all", "regions_all"):
             lmp.command("run 0 post no")
         instances[case] = lmp
     atoms = int(instances["all"].get_natoms())
@@ -95,12 +118,20 @@ def main() -> None:
     def cost(case):
         return spread([(a - b) * per_atom_step for a, b in zip(cpu["all"], cpu[case])])
 
+    def ratio(a, b):
+        return spread([x / y for x, y in zip(cpu[a], cpu[b])])
+
     report = {
         "benchmark": f"cost of each fix of a leakage step ({args.config.name}), by leaving it out",
         "atoms": atoms, "steps_per_block": args.steps, "blocks_per_case": args.repeats,
         "all_fixes_ns_per_atom_step": {"median": statistics.median(cpu["all"]) * per_atom_step,
                                        "min": min(cpu["all"]) * per_atom_step,
                                        "max": max(cpu["all"]) * per_atom_step},
+        "pair_only_ns_per_atom_step": statistics.median(cpu["pair_only"]) * per_atom_step,
+        "step_over_pair_only": ratio("all", "pair_only"),
+        "regions_step_ns_per_atom_step": statistics.median(cpu["regions_all"]) * per_atom_step,
+        "regions_step_over_pair_only": ratio("regions_all", "regions_pair_only"),
+        "speed_lean_over_regions": ratio("regions_all", "all"),
         "fix_cost_ns_per_atom_step": {case: cost(case) for case in FIXES},
         "speed_all_over_inrush_ungated": spread([b / a for a, b in zip(cpu["all"], cpu["inrush_ungated"])]),
         "neighbour_builds_per_interval": {case: neighbour_stats(scratch / f"{case}.log")["neighbour_builds_last_block"]

@@ -128,6 +128,14 @@ def results_table(results: dict) -> str:
     if "fixes" in s and "error" not in s["fixes"]:
         f = s["fixes"]
         builds = f["neighbour_builds_per_interval"]
+        if "step_over_pair_only" in f:
+            ratio = f["step_over_pair_only"]
+            lines.append(_row(["8. lean leakage step: quick leakage step / pair-only step (issue 18)",
+                               spread(ratio), "<= 1.4", met(ratio["median"] <= 1.4),
+                               f"{f['all_fixes_ns_per_atom_step']['median']:.0f} ns per atom-step against "
+                               f"{f['pair_only_ns_per_atom_step']:.0f}; the deck before it (region walls, "
+                               f"fix gravity, fix damping/cundall) {spread(f['regions_step_over_pair_only'])}, "
+                               f"lean / old speed {spread(f['speed_lean_over_regions'])}; {_load(f)}"]))
         if "speed_all_over_inrush_ungated" in f:
             lines.append(_row(["profile: quick leakage step, inrush removal gated (as now) / ungated",
                                spread(f["speed_all_over_inrush_ungated"]), "-", "",

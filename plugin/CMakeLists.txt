@@ -7,6 +7,10 @@ add_library(caveinplugin MODULE
   fix_bond_contacts.cpp
   fix_evaporate_gate.cpp
   fix_sector_loads.cpp
+  fix_near_wall.cpp
+  fix_tunnel_wall.cpp
+  fix_plane_wall.cpp
+  wall_law.cpp
   disk_cell_overlap.cpp)
 
 target_include_directories(caveinplugin PRIVATE ${CAVEIN_HEADER_DIRS})

@@ -8,6 +8,8 @@
 #include "fix_darcy_drag.h"
 #include "fix_evaporate_gate.h"
 #include "fix_sector_loads.h"
+#include "fix_plane_wall.h"
+#include "fix_tunnel_wall.h"
 #include "atom.h"
 #include "force.h"
 #include "pair_linear_contactbond.h"
@@ -69,6 +71,16 @@ Fix *sector_loads_creator(LAMMPS *lmp, int argc, char **argv)
   return new FixSectorLoads(lmp, argc, argv);
 }
 
+Fix *tunnel_wall_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixTunnelWall(lmp, argc, argv);
+}
+
+Fix *plane_wall_creator(LAMMPS *lmp, int argc, char **argv)
+{
+  return new FixPlaneWall(lmp, argc, argv);
+}
+
 Fix *contact_history_creator(LAMMPS *lmp, int argc, char **argv)
 {
   return new FixContactHistory(lmp, argc, argv);
@@ -112,6 +124,16 @@ void lammpsplugin_init(void *lmp, void *handle, void *regfunc)
   plugin.name = "sector/loads";
   plugin.info = "cavein: earth pressure on 12 sectors of a tunnel wall, sampled: each window's samples, mean, maximum";
   plugin.creator.v2 = (lammpsplugin_factory2 *) &sector_loads_creator;
+  (*register_style)(&plugin, lmp);
+
+  plugin.name = "tunnel/wall";
+  plugin.info = "cavein: rigid circular tunnel lining, closed or opened, on the disks near it (wall/gran's hooke law)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &tunnel_wall_creator;
+  (*register_style)(&plugin, lmp);
+
+  plugin.name = "plane/wall";
+  plugin.info = "cavein: flat walls normal to x or y on the disks near them (wall/gran's hooke law)";
+  plugin.creator.v2 = (lammpsplugin_factory2 *) &plane_wall_creator;
   (*register_style)(&plugin, lmp);
 
   plugin.name = FixContactHistory::STYLE;

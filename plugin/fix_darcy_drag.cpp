@@ -5,10 +5,12 @@
 #include "disk_cell_overlap.h"
 #include "domain.h"
 #include "error.h"
+#include "modify.h"
 #include "update.h"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <cstdlib>
 #include <cstring>
 #include <mpi.h>
@@ -18,11 +20,26 @@ using namespace FixConst;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
+// a if condition else b, without a branch: the sign of f v is a coin toss from atom to atom,
+// and a mispredicted branch per component cost more than the rest of the pass.
+inline double pick(bool condition, double a, double b)
+{
+  std::uint64_t ua, ub;
+  std::memcpy(&ua, &a, sizeof ua);
+  std::memcpy(&ub, &b, sizeof ub);
+  const std::uint64_t mask = -(std::uint64_t) condition;
+  const std::uint64_t bits = (ua & mask) | (ub & ~mask);
+  double out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
 }
 
 FixDarcyDrag::FixDarcyDrag(LAMMPS *lmp, int narg, char **arg) :
     Fix(lmp, narg, arg), xlo_(0.0), ylo_(0.0), dx_(0.0), dy_(0.0), nx_(0), ny_(0),
-    thickness_(1.0), totals_{0.0, 0.0, 0.0}, totals_current_(false), extlist_{1, 1, 0}
+    thickness_(1.0), gravity_(0.0), local_damping_(false), damping_linear_(0.0), damping_angular_(0.0),
+    totals_{0.0, 0.0, 0.0}, totals_current_(false), extlist_{1, 1, 0}
 {
   if (narg < 9)
     error->all(FLERR,
@@ -73,9 +90,25 @@ FixDarcyDrag::FixDarcyDrag(LAMMPS *lmp, int narg, char **arg) :
         std::fill(pressure_.begin() + (size_t) j * nx_, pressure_.begin() + (size_t) (j + 1) * nx_, p);
       }
       iarg += 3;
+    } else if (strcmp(arg[iarg], "gravity") == 0) {
+      if (iarg + 2 > narg) error->all(FLERR, "Fix darcy/drag keyword gravity needs a value: g");
+      gravity_ = parse_number("gravity", arg[iarg + 1]);
+      if (!(gravity_ >= 0.0))
+        error->all(FLERR, "Fix darcy/drag keyword gravity must be >= 0, got {}", arg[iarg + 1]);
+      iarg += 2;
+    } else if (strcmp(arg[iarg], "local_damping") == 0) {
+      if (iarg + 3 > narg)
+        error->all(FLERR, "Fix darcy/drag keyword local_damping needs two values: linear angular");
+      damping_linear_ = parse_number("local_damping linear", arg[iarg + 1]);
+      damping_angular_ = parse_number("local_damping angular", arg[iarg + 2]);
+      if (!(damping_linear_ >= 0.0 && damping_linear_ < 1.0 && damping_angular_ >= 0.0 && damping_angular_ < 1.0))
+        error->all(FLERR, "Fix darcy/drag keyword local_damping needs values in [0, 1), got {} {}",
+                   arg[iarg + 1], arg[iarg + 2]);
+      local_damping_ = true;
+      iarg += 3;
     } else {
-      error->all(FLERR, "Fix darcy/drag: unknown keyword {} (allowed: thickness, hydrostatic)",
-                 arg[iarg]);
+      error->all(FLERR, "Fix darcy/drag: unknown keyword {} (allowed: thickness, hydrostatic, gravity, "
+                 "local_damping)", arg[iarg]);
     }
   }
 
@@ -122,6 +155,19 @@ int FixDarcyDrag::setmask()
 void FixDarcyDrag::init()
 {
   if (domain->dimension != 2) error->all(FLERR, "Fix darcy/drag requires dimension 2");
+  if (gravity_ > 0.0 && !atom->rmass_flag) error->all(FLERR, "Fix darcy/drag gravity needs per-atom masses");
+  if (local_damping_) {
+    if (!atom->omega_flag || !atom->torque_flag)
+      error->all(FLERR, "Fix darcy/drag local_damping needs atom_style sphere");
+    // Local damping acts on the net force: no force may be added after it.
+    bool after = false;
+    for (auto *fix : modify->get_fix_list()) {
+      if (after && (fix->setmask() & POST_FORCE))
+        error->all(FLERR, "Fix darcy/drag with local_damping must be the last fix that adds forces; fix {} "
+                   "comes after it", fix->id);
+      if (fix == this) after = true;
+    }
+  }
 }
 
 void FixDarcyDrag::setup(int /*vflag*/)
@@ -184,6 +230,10 @@ void FixDarcyDrag::apply_drag()
   const double minus_volume_factor = -kPi * thickness_;
   const double *const table = gradient_.data();
 
+  if (gravity_ > 0.0 || local_damping_) {
+    apply_all();
+    return;
+  }
   for (int a = 0; a < nlocal; ++a) {
     if (!(mask[a] & bit)) continue;
     const double sx = (x[a][0] - xlo) * inv_dx - 0.5, sy = (x[a][1] - ylo) * inv_dy - 0.5;
@@ -199,6 +249,65 @@ void FixDarcyDrag::apply_drag()
     double *fa = f[a];
     fa[0] += scale * (g[0] + g[1] * ty);
     fa[1] += scale * (g[2] + g[3] * tx);
+  }
+  totals_current_ = false;
+}
+
+// Gravity, the drag and local damping in one pass over the atoms: what fix gravity (0 -1 0),
+// this fix and fix damping/cundall L A did one after the other, in that order and with the
+// same arithmetic (f += m (-g); f += drag; f *= 1 - L sign(f v), per component, and the
+// torque likewise with A).
+void FixDarcyDrag::apply_all()
+{
+  double *const *const x = atom->x;
+  double *const *const f = atom->f;
+  double *const *const v = atom->v;
+  double *const *const omega = atom->omega;
+  double *const *const torque = atom->torque;
+  const double *const radius = atom->radius;
+  const double *const rmass = atom->rmass;
+  const int *const mask = atom->mask;
+  const int nlocal = atom->nlocal, bit = groupbit;
+  const double xlo = xlo_, ylo = ylo_, inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
+  const double sx_hi = nx_ - 0.5, sy_hi = ny_ - 0.5;
+  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
+  const double minus_volume_factor = -kPi * thickness_;
+  const double *const table = gradient_.data();
+  const bool gravity = gravity_ > 0.0, damping = local_damping_;
+  const double yacc = -gravity_, xacc = 0.0 * gravity_;
+  // damping/cundall's factors 1 - gamma sign, with the sign an int as there.
+  const double f_with = 1.0 - damping_linear_ * 1, f_against = 1.0 - damping_linear_ * -1;
+  const double t_with = 1.0 - damping_angular_ * 1, t_against = 1.0 - damping_angular_ * -1;
+
+  for (int a = 0; a < nlocal; ++a) {
+    if (!(mask[a] & bit)) continue;
+    double *fa = f[a];
+    if (gravity) {
+      const double m = rmass[a];
+      fa[0] += m * xacc;
+      fa[1] += m * yacc;
+      fa[2] += m * 0.0;
+    }
+    const double sx = (x[a][0] - xlo) * inv_dx - 0.5, sy = (x[a][1] - ylo) * inv_dy - 0.5;
+    if (sx >= -0.5 && sx <= sx_hi && sy >= -0.5 && sy <= sy_hi) {
+      int i = (int) sx, j = (int) sy;
+      i = i > last_i ? last_i : i;
+      j = j > last_j ? last_j : j;
+      const double tx = sx - i, ty = sy - j;
+      const double *g = table + 4 * (j * squares_x + i);
+      const double scale = minus_volume_factor * radius[a] * radius[a];
+      fa[0] += scale * (g[0] + g[1] * ty);
+      fa[1] += scale * (g[2] + g[3] * tx);
+    }
+    if (damping) {
+      // Only f x, y and the torque's z: fix enforce2d (before this fix) zeroed the others,
+      // and damping/cundall's factor leaves a zero as it is.
+      const double *va = v[a];
+      fa[0] *= pick(fa[0] * va[0] >= 0.0, f_with, f_against);
+      fa[1] *= pick(fa[1] * va[1] >= 0.0, f_with, f_against);
+      double *ta = torque[a];
+      ta[2] *= pick(ta[2] * omega[a][2] >= 0.0, t_with, t_against);
+    }
   }
   totals_current_ = false;
 }

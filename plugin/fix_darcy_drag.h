@@ -32,6 +32,9 @@ class FixDarcyDrag : public Fix {
   double xlo_, ylo_, dx_, dy_;
   int nx_, ny_;
   double thickness_;
+  double gravity_;                  // g (m/s^2) along -y; 0: none
+  bool local_damping_;
+  double damping_linear_, damping_angular_;
   std::vector<double> pressure_;    // cell-centred, index j * nx + i
   std::vector<double> factor_;      // seepage factor per cell (1: the force is -V grad p)
   double gamma_w_;                  // unit weight of water that splits buoyancy off
@@ -44,6 +47,7 @@ class FixDarcyDrag : public Fix {
   double parse_number(const char *keyword, const char *text);
   int parse_count(const char *keyword, const char *text);
   void apply_drag();
+  void apply_all();
   void update_gradient_table();
   void sum_totals();
 };

@@ -106,11 +106,15 @@ def test_disk_released_in_water_falls_with_the_modes_buoyant_acceleration(tmp_pa
     assert 0.1 - y == pytest.approx(0.5 * buoyant * t * t, rel=1e-3)
 
 
-def _without_body_forces(lmp):
-    """Gravity and the pore water off: the rebound is the contact law's (and the damping's) alone."""
+def _without_body_forces(lmp, config):
+    """Gravity and the pore water off: the rebound is the contact law's (and the damping's) alone.
+    The deck's fix darcy/drag does gravity, drag and local damping in one pass: it is
+    replaced by one over a dry grid that keeps the local damping."""
     lmp.command("thermo_style custom step")   # the deck's thermo names the water fix
-    lmp.command("unfix weight")
     lmp.command("unfix water")
+    a = config.leakage_damping
+    if a > 0.0:
+        lmp.command(f"fix water all darcy/drag 0 0 1 1 2 2 local_damping {a!r} {a!r}")
 
 
 @pytest.mark.parametrize("mode", list(MODES))
@@ -119,7 +123,7 @@ def test_disk_thrown_at_the_floor_rebounds_with_the_modes_restitution(tmp_path, 
     d = config.strata.particles.d_max
     lmp = leak_deck(config, tmp_path, [0.02], [0.5 * d + 2e-4], [d])
     try:
-        _without_body_forces(lmp)
+        _without_body_forces(lmp, config)
         lmp.command("velocity all set 0.0 -1.0 0.0")
         lmp.command(f"run {int(round(1e-3 / config.timestep))}")
         vy = float(lmp.numpy.extract_atom("v")[0, 1])
@@ -139,7 +143,7 @@ def test_two_disks_thrown_at_each_other_rebound_with_the_modes_restitution(tmp_p
     xa, xb = 0.02, 0.02 + 0.5 * (da + db) + 2e-4
     lmp = leak_deck(config, tmp_path, [xa, xb], [0.1, 0.1], [da, db])
     try:
-        _without_body_forces(lmp)
+        _without_body_forces(lmp, config)
         # Zero total momentum: both disks turn round together, so local damping acts on
         # both alike (it opposes each disk's own velocity).
         ma, mb = da ** 2, db ** 2

@@ -53,7 +53,7 @@ def slide_onto_the_lining(config, outside: float, with_edges: bool) -> tuple[np.
         lmp.file(str(deck_folder() / "common" / "tunnel_wall.in"))
         lmp.file(str(deck_folder() / "common" / "local_damping.in"))
         if with_edges:
-            open_wall(lmp, config)
+            open_wall(lmp, config, deck="tunnel_wall_open.in")
         else:
             # The wall as it was before the edges: the union alone.
             px, py, pr = strata.pocket

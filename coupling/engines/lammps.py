@@ -2,7 +2,7 @@
 
 The set-up is the deck ``lammps_inputs/strata_leak.in`` on the bed at rest; drag and
 porosity go through :class:`coupling.lammps.plugin.DarcyDragFix`, the inrush through ``fix
-evaporate``, wall loads through ``fix wall/gran/region ... contacts``. Runs on every MPI rank.
+evaporate``, wall loads through the per-atom contacts of cavein's ``fix tunnel/wall``. Runs on every MPI rank.
 """
 from __future__ import annotations
 
@@ -68,14 +68,16 @@ def loads_every(config) -> int:
     return int(min(20, max(1, contact / (8 * config.timestep))))
 
 
-def open_wall(lmp, config) -> None:
-    """Swap the closed tunnel wall for the one with the opening (``common/tunnel_wall_open.in``)."""
+def open_wall(lmp, config, deck: str = "lean_wall_open.in") -> None:
+    """Open the tunnel wall: ``common/lean_wall_open.in`` for the leakage deck's fix
+    tunnel/wall, ``common/tunnel_wall_open.in`` for the bed stages' region wall (which it
+    swaps for the region with the opening)."""
     x, y, r = config.strata.pocket
     (ax, ay), (bx, by), edge_r = config.strata.opening_edges
     for name, value in (("pocket_x", x), ("pocket_y", y), ("pocket_r", r), ("edge_a_x", ax), ("edge_a_y", ay),
                         ("edge_b_x", bx), ("edge_b_y", by), ("edge_r", edge_r)):
         lmp.command(f'variable {name} string "{value!r}"')
-    lmp.file(str(deck_folder() / "common" / "tunnel_wall_open.in"))
+    lmp.file(str(deck_folder() / "common" / deck))
 
 
 @dataclass
