@@ -43,7 +43,8 @@ class ReportSettings:
     through the whole sector-load history in time with the dynamic solver, which the paper
     could not do: with ``history_samples`` (and a run folder that holds them,
     ``sector_samples.h5``) through every sample the DEM took of the loads, or every
-    ``history_decimation``-th of them and always each interval's peak of each sector
+    ``history_decimation``-th of them (0, the default: the last of each interval) and always each
+    interval's peak of each sector
     (:mod:`coupling.study.history_loads`); otherwise through the interval means of every
     ``history_stride``-th coupling interval.
     ``friction_angle_deg``: the soil's calibrated friction angle (deg), for K0 = 1 - sin(phi)
@@ -59,7 +60,8 @@ class ReportSettings:
     ring_history: bool = key("ring_history", None, switch(), default=False)
     history_stride: int = key("history_stride", None, whole(1, note="coupling intervals"), default=5)
     history_samples: bool = key("history_samples", None, switch(), default=True)
-    history_decimation: int = key("history_decimation", None, whole(1, note="samples"), default=1)
+    history_decimation: int = key("history_decimation", None,
+                                  whole(0, note="samples; 0: each interval's last only"), default=0)
     friction_angle_deg: float = key("friction_angle_deg", 1.0, within(0.0, 90.0, "()"), default=17.0)
 
     def __post_init__(self) -> None:

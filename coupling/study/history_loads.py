@@ -8,7 +8,7 @@ Two records, from the files of a run directory:
   as a pulse of some tens of samples, and follows the load piecewise linearly from sample to
   sample (:func:`structural.history.run_history`). ``decimation = k`` keeps every k-th
   sample of each interval, counted back from its end (so the sample at the interval's series
-  row stays), and always, in each interval, the sample at which each sector takes its
+  row stays; ``k = 0``, the default, keeps that last sample only), and always, in each interval, the sample at which each sector takes its
   largest value: the interval maxima of the series are all in the decimated record, so an
   impact is never lost, only drawn with fewer points on its flanks.
 * **interval means** (otherwise, or with ``history_samples = false``): every
@@ -27,6 +27,8 @@ Examples
 >>> pressure[1, 0] = 9.0       # interval 1's crown peak, at its second sample
 >>> decimate(interval, pressure, 3).tolist()
 [1, 2, 5, 8, 11]
+>>> decimate(interval, pressure, 0).tolist()
+[1, 5, 11]
 """
 from __future__ import annotations
 
@@ -55,15 +57,15 @@ class HistoryLoads:
 
 def decimate(interval: np.ndarray, pressure: np.ndarray, every: int) -> np.ndarray:
     """Indices (ascending) of the samples kept: every ``every``-th of each interval counted
-    back from its last, and in each interval the first sample at which each sector that
-    changes in it peaks."""
+    back from its last (``every = 0``: the last only), and in each interval the first sample
+    at which each sector that changes in it peaks."""
     interval = np.asarray(interval)
     pressure = np.asarray(pressure)
     keep = np.zeros(len(interval), dtype=bool)
     starts = np.flatnonzero(np.r_[True, interval[1:] != interval[:-1]])
     ends = np.r_[starts[1:], len(interval)]
     for start, end in zip(starts, ends):
-        keep[np.arange(end - 1, start - 1, -every)] = True
+        keep[np.arange(end - 1, start - 1, -(every or end - start))] = True
         block = pressure[start:end]
         # A sector that stays flat through the interval has no peak to keep.
         peaked = block.max(axis=0) > block.min(axis=0)
@@ -72,7 +74,7 @@ def decimate(interval: np.ndarray, pressure: np.ndarray, every: int) -> np.ndarr
 
 
 def history_loads(folder: pathlib.Path, series: TimeSeries, loads: dict[str, np.ndarray], *,
-                  samples: bool = True, decimation: int = 1, stride: int = 1) -> HistoryLoads:
+                  samples: bool = True, decimation: int = 0, stride: int = 1) -> HistoryLoads:
     """The record for the ring's history from run directory ``folder``: its samples if
     ``samples`` and it holds every interval's (see the module text), else the interval means
     of every ``stride``-th row; ``loads`` is :func:`coupling.study.run.load_history`'s."""
@@ -96,5 +98,6 @@ def history_loads(folder: pathlib.Path, series: TimeSeries, loads: dict[str, np.
         pressure = np.vstack([loads["mean"][:1], pressure])
         water = np.vstack([loads["water"][:1], water])
         bedding = np.vstack([loads["bedding"][:1], bedding])
-    source = SAMPLES if decimation == 1 else f"{SAMPLES}, every {decimation}th and each interval's peaks"
+    source = (SAMPLES if decimation == 1 else f"{SAMPLES}, each interval's last and its peaks" if decimation == 0
+              else f"{SAMPLES}, every {decimation}th and each interval's peaks")
     return HistoryLoads(sample_time, 1e3 * pressure, 1e3 * water, bedding, source)
