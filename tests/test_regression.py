@@ -61,6 +61,18 @@ def test_two_ranks_lie_within_the_ensemble(tmp_path, reference):
     assert stats["inrush_count"] > 0
 
 
+@pytest.mark.mpi
+@pytest.mark.long
+@pytest.mark.parametrize("ranks", [4, 8])
+def test_more_ranks_than_cores_lie_within_the_ensemble(tmp_path, reference, ranks):
+    # Oversubscribed on a 2-core host (issue 18, 3): the domain is cut in 4 or 8, the forces
+    # are summed in yet other orders, and disks cross more subdomain boundaries; the
+    # statistics must still be those of one rank.
+    stats, failures = failures_from_the_shipped_bed(tmp_path, reference, ranks=ranks)
+    assert not failures, failures
+    assert stats["inrush_count"] > 0 and stats["bonds_broken"] > 0
+
+
 def test_a_fresh_bed_lies_within_the_seed_spread(tmp_path, reference):
     from coupling.strata.bed import build_bed
 
