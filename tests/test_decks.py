@@ -32,6 +32,8 @@ def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
     shared = {k: v for k, v in model_variables(strata).items()}
     pack = lmp("strata_pack.in", dict(shared, data=tmp_path / "loose.data", scale=cloud.scale,
                                       expand_steps=300, relax_steps=100, settle_steps=200, settle_speed=1e-3,
+                                      checkpoint_steps=100, checkpoint_a=tmp_path / "level.checkpoint.a",
+                                      checkpoint_b=tmp_path / "level.checkpoint.b",
                                       out_restart=tmp_path / "level.restart", out_data=tmp_path / "level.data"),
                tmp_path)
     assert pack.returncode == 0, pack.stdout[-2000:] + pack.stderr

@@ -106,13 +106,15 @@ def test_quick_bed_holds_the_tunnel_up_as_level_ground(bed_cache):
 
 
 def test_quick_bed_invert_carries_its_share(quick):
-    # The criterion: the invert at least 0.8 times the crown (measured 1.09 on seed
-    # 1, 0.91 to 1.72 on seeds 1-5). And each quarter of the ring within 40 % of the geostatic
-    # load on it (seed 1: crown +34 %, right waist +30 %, invert -6 %, left waist 0 %).
+    # The criterion: the invert at least 0.8 times the crown (0.91 to 1.72 on seeds
+    # 1-5). And each quarter of the ring between half and twice the geostatic load on it: on
+    # single beds the quarters scatter from 0.65 to 1.88 times it (seeds 1-5), so a tighter
+    # band would test the packing's noise; recipe 3's invert (0.15) and recipe 4's model-test
+    # jam (47 kPa at 240 deg, 13 times) fail it.
     loads, reference = quick
     assert invert_over_crown(loads) >= 0.8
     for name, ratio in quarters(loads, reference).items():
-        assert ratio == pytest.approx(1.0, rel=0.40), name
+        assert 0.5 <= ratio <= 2.0, (name, ratio)
 
 
 @pytest.mark.xfail(strict=True, reason="single sectors scatter 0.15 to 2.4 times the geostatic pressure "

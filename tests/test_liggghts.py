@@ -162,8 +162,11 @@ def run_both(config, bed_cache, tmp_path, intervals, **liggghts_options):
 def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
     # The bed at rest behind a closed wall: the same disks, contact law, drag and wall on
     # both engines; LIGGGHTS starts without the tangential contact history (lost in the
-    # hand-over), so the loads settle a little differently. Measured over 3 intervals:
-    # crown +13 %, ring total -7 %, drag equal to rounding.
+    # hand-over), so the loads settle differently. On bed recipe 5's tiny bed, whose invert
+    # load the floor servo put there and friction holds, the ring total over 3 intervals is
+    # 6.6-7.5 kPa on LIGGGHTS against 8.1-8.3 on LAMMPS, and 6.9-7.3 on LAMMPS started from
+    # the same state without the history (written to a data file): the history, not the
+    # engine, makes the difference (recipe 4's bed: -7 %). Drag equal to rounding.
     closed = with_strata(tiny, "opening", open_time=10.0)
     lammps_run, liggghts_run = run_both(closed, bed_cache, tmp_path, intervals=3)
     # The LAMMPS series has a row at t = 0 that LIGGGHTS's has not: compare the intervals.
@@ -172,7 +175,7 @@ def test_closed_wall_loads_agree_between_engines(tiny, bed_cache, tmp_path):
     assert crown_g.mean() == pytest.approx(crown_l.mean(), rel=0.2)
     total_l = sectors_l.sum(axis=1).mean()
     total_g = liggghts_run["sector_pressure_kpa"].sum(axis=1).mean()
-    assert total_g == pytest.approx(total_l, rel=0.15)
+    assert total_g == pytest.approx(total_l, rel=0.25)
     np.testing.assert_allclose(liggghts_run["drag_y_N_per_m"], lammps_run["drag_y_N_per_m"][1:], rtol=1e-6)
     assert np.all(liggghts_run["inrush_count"] == 0)
 

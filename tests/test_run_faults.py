@@ -97,7 +97,10 @@ def sessions(out: pathlib.Path) -> list:
 
 
 def test_sigterm_stops_after_the_interval_and_resume_goes_on(bed_cache, tmp_path, processes):
-    config = write_tiny(tmp_path / "tiny.toml", duration=0.06, checkpoint_every=5)
+    # 30 intervals: the signal must come while the leakage runs (6 were over, with the lean
+    # step, before the refused second run had finished, and a SIGTERM after the leakage
+    # finds no handler: it ends the process as the signal's default).
+    config = write_tiny(tmp_path / "tiny.toml", duration=0.3, checkpoint_every=5)
     out = tmp_path / "run"
     first = subprocess.Popen(strata(config, out, bed_cache), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     processes.append(first)
@@ -114,19 +117,19 @@ def test_sigterm_stops_after_the_interval_and_resume_goes_on(bed_cache, tmp_path
     assert "stopped by SIGTERM" in stderr and "--resume" in stderr and "Traceback" not in stderr
     state = checkpoint_is_whole(out)
     # The checkpoint is of the last interval run, and series.h5 (closed) and series.csv hold it.
-    assert 1 <= state["interval"] < 6
+    assert 1 <= state["interval"] < 30
     assert closed_rows(out) == csv_rows(out) == state["interval"] + 1
     assert not (out / "cavein.lock").exists() and [s["exit_status"] for s in sessions(out)] == [5]
 
     # A resume that moves the opening is refused, naming the key.
-    moved = write_tiny(tmp_path / "moved.toml", duration=0.06, checkpoint_every=5, centre_deg=75)
+    moved = write_tiny(tmp_path / "moved.toml", duration=0.3, checkpoint_every=5, centre_deg=75)
     refused = subprocess.run(strata(moved, out, bed_cache, "--resume"), capture_output=True, text=True, timeout=300)
     assert refused.returncode == 2 and "strata.opening.centre_deg: 285.0 -> 75.0" in refused.stderr
 
     done = subprocess.run(strata(config, out, bed_cache, "--resume"), capture_output=True, text=True, timeout=600)
     assert done.returncode == 0, done.stderr
     series = read_time_series(out / "series.h5")
-    assert series.rows == 7 and np.all(np.diff(series["time_s"]) > 0)
+    assert series.rows == 31 and np.all(np.diff(series["time_s"]) > 0)
     assert [s["exit_status"] for s in sessions(out)] == [5, 0]
 
     # A fresh run into the finished run's folder is refused without --force.
