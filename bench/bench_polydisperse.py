@@ -57,13 +57,14 @@ def small_model(d_min: float, d_max: float, atoms: int):
 
 
 def pack(config, folder: pathlib.Path) -> float:
-    """Stage 1 of cavein cut short; returns its wall seconds. Writes ``folder/bed.data``."""
+    """Stage 1 of cavein cut short (the level bed, then the tunnel cut out of it without the
+    floor servo); returns its wall seconds. Writes ``folder/bed.data``."""
     import lammps
 
     from coupling.lammps.decks import run_deck
     from coupling.lammps.data_files import write_disk_data
     from coupling.lammps.plugin import load_plugin
-    from coupling.strata.bed import pack_variables
+    from coupling.strata.bed import pack_variables, tunnel_variables
     from coupling.strata.packing import loose_cloud
 
     start = time.perf_counter()
@@ -76,6 +77,15 @@ def pack(config, folder: pathlib.Path) -> float:
         load_plugin(lmp)
         run_deck(lmp, "strata_pack.in",
                  dict(pack_variables(config, folder / "loose.data", cloud.scale, folder), **PACK_STEPS))
+    finally:
+        lmp.close()
+    lmp = lammps.lammps(cmdargs=["-log", str(folder / "tunnel.log"), "-screen", "none", "-nocite"])
+    try:
+        load_plugin(lmp)
+        variables = dict(tunnel_variables(config, folder / "level.restart", folder),
+                         settle_steps=PACK_STEPS["settle_steps"])
+        run_deck(lmp, "strata_tunnel.in", variables)
+        run_deck(lmp, "strata_tunnel_rest.in", variables)
     finally:
         lmp.close()
     return time.perf_counter() - start
@@ -122,6 +132,17 @@ def start(case: str, config, data: pathlib.Path, log: pathlib.Path):
     lmp = lammps.lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
     if case == "granular":
         lmp.commands_string(granular_deck(config, data))
+    elif case == "lean":
+        # The leakage stage's set-up (common/leak_setup.in: plugin walls near the disks; one
+        # fix for gravity, buoyancy and local damping), bonded: what a paper-resolution
+        # leakage step costs, without the flow solve and the outputs.
+        load_plugin(lmp)
+        width, height = config.domain.width, config.domain.height
+        run_deck(lmp, "common/leak_setup.in", dict(model_variables(config), bed=data, bed_format="data"))
+        lmp.commands_string(f"fix water all darcy/drag 0 0 {width / 2!r} {height / 2!r} 2 2 hydrostatic "
+                            f"{9810.0!r} {height!r} gravity 9.81 local_damping {config.contacts.damping!r} "
+                            f"{config.contacts.damping!r}\n"
+                            f"fix glue all bond/contacts {BOND}\nrun 0\nunfix glue")
     else:
         load_plugin(lmp)
         run_deck(lmp, "strata_state.in", dict(model_variables(config), bed=data, bed_format="data"))
@@ -160,7 +181,7 @@ def main() -> None:
     workdir = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-poly-"))
     models = {name: small_model(*SIZES[name], args.atoms) for name in SIZES}
     pack_seconds = {name: pack(models[name], workdir / name) for name in SIZES}
-    cases = [f"{size}/{kind}" for size in SIZES for kind in ("bonded", "unbonded", "granular")]
+    cases = [f"{size}/{kind}" for size in SIZES for kind in ("bonded", "lean", "unbonded", "granular")]
     logs = {case: workdir / (case.replace("/", "_") + ".log") for case in cases}
     instances = {case: start(case.split("/")[1], models[case.split("/")[0]],
                              workdir / case.split("/")[0] / "bed.data", logs[case]) for case in cases}

@@ -2,8 +2,9 @@
 core-hours, and how to run it under ``mpiexec``.
 
 The throughput is the measured one of bench_polydisperse's packed bed of the paper's disks
-(0.25-2.5 mm, pair linear/contactbond bonded, every strata fix on), in atom-steps per CPU
-second of one core. Particle count and timestep are the preset's own (cavein's packing draws
+(0.25-2.5 mm, pair linear/contactbond bonded) under the leakage step's own walls and fused
+pass (``fine/lean``; the bed stages' fixes, ``fine/bonded``, in results from before it), in
+atom-steps per CPU second of one core. Particle count and timestep are the preset's own (cavein's packing draws
 its disks before any LAMMPS work, so the count is exact); the bed build's steps are an upper
 bound (settling ends early once the bed is at rest).
 """
@@ -48,7 +49,10 @@ def _median(results: dict, *keys):
 def cost_model_markdown(results: dict) -> tuple[dict, str]:
     """(numbers, markdown section) of the paper preset's cost from ``results``."""
     paper = paper_numbers()
-    throughput = _median(results, "polydisperse", "atom_steps_per_cpu_second", "fine/bonded", "median")
+    # The leakage step's throughput (its plugin walls and fused pass, issue 18) where the
+    # polydisperse section measured it, else the bed stages' (wall/gran walls, separate fixes).
+    throughput = (_median(results, "polydisperse", "atom_steps_per_cpu_second", "fine/lean", "median")
+                  or _median(results, "polydisperse", "atom_steps_per_cpu_second", "fine/bonded", "median"))
     coupled = _median(results, "coupled", "speed_coupled_over_uncoupled", "cpu", "median")
     per_atom = _median(results, "growth", "bed_resident_bytes_per_atom_slope")
     model = {"paper": paper, "atom_steps_per_core_second": throughput, "coupled_over_uncoupled": coupled}
@@ -83,7 +87,8 @@ def cost_model_markdown(results: dict) -> tuple[dict, str]:
         "static phase <= 0.3 s |",
         f"| atom-steps, leakage | {atom_steps:.3g} | disks x steps |",
         f"| throughput | {throughput / 1e6:.2f} M atom-steps/s per core | packed 0.25-2.5 mm bed, bonded, "
-        "all strata fixes (bench_polydisperse) |",
+        "the leakage step's walls and fused pass (bench_polydisperse `fine/lean`; the bed stages' fixes "
+        "where that was not measured) |",
         f"| coupling factor | {slow:.3f} | 1 / (coupled/uncoupled speed), an upper bound here |",
         f"| core-hours, leakage | {leak_hours:,.0f} | atom-steps / throughput x coupling factor |",
         f"| core-hours, bed build (at most) | {build_hours:,.0f} | built once, reused from the cache |",

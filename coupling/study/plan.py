@@ -82,7 +82,9 @@ def read_throughput(results_json: pathlib.Path) -> Throughput:
     try:
         results = json.loads(path.read_text())
         sections = results["sections"]
-        rate = sections["polydisperse"]["atom_steps_per_cpu_second"]["fine/bonded"]["median"]
+        measured = sections["polydisperse"]["atom_steps_per_cpu_second"]
+        # The leakage step's own throughput where measured (the lean step), else the bed's.
+        rate = (measured.get("fine/lean") or measured["fine/bonded"])["median"]
         per_disk = sections.get("growth", {}).get("bed_resident_bytes_per_atom_slope") or MEASURED.bytes_per_disk
         started = results.get("environment", {}).get("started_utc", "?")
     except (OSError, ValueError, KeyError, TypeError) as error:
