@@ -259,11 +259,15 @@ def spread(samples: list[dict]) -> dict[str, list[float] | float]:
 def compare(stats: dict, reference: dict, sigma: dict, floor: dict | None = None) -> list[str]:
     """What lies outside ``SIGMAS`` standard deviations of the reference; empty when all holds.
 
-
     ``floor`` bounds each tolerance from below (a count cannot be resolved below one).
     """
+    return list(failures_by_name(stats, reference, sigma, floor).values())
+
+
+def failures_by_name(stats: dict, reference: dict, sigma: dict, floor: dict | None = None) -> dict[str, str]:
+    """:func:`compare`'s failures keyed by the statistic that failed."""
     floor = floor or {}
-    failures = []
+    failures = {}
     for name in reference:
         value, ref = np.asarray(stats[name], dtype=float), np.asarray(reference[name], dtype=float)
         tolerance = np.maximum(SIGMAS * np.asarray(sigma[name], dtype=float), floor.get(name, 0.0))
@@ -271,14 +275,14 @@ def compare(stats: dict, reference: dict, sigma: dict, floor: dict | None = None
         if name == "porosity_change":
             share = 1.0 - outside.mean()
             if share < POROSITY_CELL_SHARE:
-                failures.append(f"porosity change: {share:.1%} of cells within {SIGMAS:g} sigma "
-                                f"(needs {POROSITY_CELL_SHARE:.0%})")
+                failures[name] = (f"porosity change: {share:.1%} of cells within {SIGMAS:g} sigma "
+                                  f"(needs {POROSITY_CELL_SHARE:.0%})")
         elif np.any(outside):
             where = np.flatnonzero(np.atleast_1d(outside))
-            failures.append(f"{name}{'' if value.ndim == 0 else f' at {where.tolist()}'}: "
-                            f"{np.round(np.atleast_1d(value)[where], 4).tolist()} against "
-                            f"{np.round(np.atleast_1d(ref)[where], 4).tolist()} "
-                            f"+- {np.round(np.atleast_1d(tolerance)[where], 4).tolist()}")
+            failures[name] = (f"{name}{'' if value.ndim == 0 else f' at {where.tolist()}'}: "
+                              f"{np.round(np.atleast_1d(value)[where], 4).tolist()} against "
+                              f"{np.round(np.atleast_1d(ref)[where], 4).tolist()} "
+                              f"+- {np.round(np.atleast_1d(tolerance)[where], 4).tolist()}")
     return failures
 
 
@@ -400,10 +404,9 @@ def leave_one_out(ensemble: list[dict]) -> dict[str, list[str]]:
     failed = {}
     for k, member in enumerate(ensemble):
         others = ensemble[:k] + ensemble[k + 1:]
-        names = [line.split(":")[0].split(" at ")[0].split(" ")[0] for line in
-                 compare(member, mean(others), spread(others), FLOORS)]
+        names = list(failures_by_name(member, mean(others), spread(others), FLOORS))
         if names:
-            failed[f"member {k}"] = ["porosity_change" if n == "porosity" else n for n in names]
+            failed[f"member {k}"] = names
     return failed
 
 
