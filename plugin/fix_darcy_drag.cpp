@@ -16,10 +16,41 @@
 #include <mpi.h>
 
 using namespace LAMMPS_NS;
+
+// The drag of the bilinear pressure grid on one disk, as the three loops over the atoms
+// (the drag alone, the fused pass, the totals) read it: the constants are copied into the
+// struct once per loop, so that stores into the force array cannot alias them.
+struct FixDarcyDrag::DragLookup {
+  double xlo, ylo, inv_dx, inv_dy, sx_hi, sy_hi, minus_volume_factor;
+  int last_i, last_j, squares_x;
+  const double *table;
+
+  // The drag (N per metre of disk thickness) on a disk of radius r at (px, py) in fx, fy;
+  // false, and nothing written, when its centre lies outside the grid.
+  inline bool at(double px, double py, double r, double &fx, double &fy) const
+  {
+    // Grid coordinates s = position / cell - 1/2 put cell centres on whole numbers; the grid
+    // spans s in [-1/2, n - 1/2].
+    const double sx = (px - xlo) * inv_dx - 0.5, sy = (py - ylo) * inv_dy - 0.5;
+    if (!(sx >= -0.5 && sx <= sx_hi && sy >= -0.5 && sy <= sy_hi)) return false;
+    // Truncation equals floor here: negative s only occurs in the first half cell, where
+    // both give the first square after clamping.
+    int i = (int) sx, j = (int) sy;
+    i = i > last_i ? last_i : i;
+    j = j > last_j ? last_j : j;
+    const double tx = sx - i, ty = sy - j;
+    const double *g = table + 4 * ((size_t) j * squares_x + i);
+    const double scale = minus_volume_factor * r * r;
+    fx = scale * (g[0] + g[1] * ty);
+    fy = scale * (g[2] + g[3] * tx);
+    return true;
+  }
+};
 using namespace FixConst;
 
 namespace {
 constexpr double kPi = 3.14159265358979323846;
+
 
 // a if condition else b, without a branch: the sign of f v is a coin toss from atom to atom,
 // and a mispredicted branch per component cost more than the rest of the pass.
@@ -215,40 +246,22 @@ void FixDarcyDrag::update_gradient_table()
 
 void FixDarcyDrag::apply_drag()
 {
-  // Everything the loop reads is copied to locals: the stores into f could otherwise alias
-  // the fix's members and force a reload of each one for every atom.
   double *const *const x = atom->x;
   double *const *const f = atom->f;
   const double *const radius = atom->radius;
   const int *const mask = atom->mask;
   const int nlocal = atom->nlocal, bit = groupbit;
-  const double xlo = xlo_, ylo = ylo_, inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
-  // Grid coordinates s = position / cell - 1/2 put cell centres on whole numbers; the grid
-  // spans s in [-1/2, n - 1/2].
-  const double sx_hi = nx_ - 0.5, sy_hi = ny_ - 0.5;
-  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
-  const double minus_volume_factor = -kPi * thickness_;
-  const double *const table = gradient_.data();
-
   if (gravity_ > 0.0 || local_damping_) {
     apply_all();
     return;
   }
+  const DragLookup drag = lookup();
   for (int a = 0; a < nlocal; ++a) {
     if (!(mask[a] & bit)) continue;
-    const double sx = (x[a][0] - xlo) * inv_dx - 0.5, sy = (x[a][1] - ylo) * inv_dy - 0.5;
-    if (!(sx >= -0.5 && sx <= sx_hi && sy >= -0.5 && sy <= sy_hi)) continue;
-    // Truncation equals floor here: negative s only occurs in the first half cell, where
-    // both give the first square after clamping.
-    int i = (int) sx, j = (int) sy;
-    i = i > last_i ? last_i : i;
-    j = j > last_j ? last_j : j;
-    const double tx = sx - i, ty = sy - j;
-    const double *g = table + 4 * (j * squares_x + i);
-    const double scale = minus_volume_factor * radius[a] * radius[a];
-    double *fa = f[a];
-    fa[0] += scale * (g[0] + g[1] * ty);
-    fa[1] += scale * (g[2] + g[3] * tx);
+    double fx, fy;
+    if (!drag.at(x[a][0], x[a][1], radius[a], fx, fy)) continue;
+    f[a][0] += fx;
+    f[a][1] += fy;
   }
   totals_current_ = false;
 }
@@ -268,11 +281,7 @@ void FixDarcyDrag::apply_all()
   const double *const rmass = atom->rmass;
   const int *const mask = atom->mask;
   const int nlocal = atom->nlocal, bit = groupbit;
-  const double xlo = xlo_, ylo = ylo_, inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
-  const double sx_hi = nx_ - 0.5, sy_hi = ny_ - 0.5;
-  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
-  const double minus_volume_factor = -kPi * thickness_;
-  const double *const table = gradient_.data();
+  const DragLookup drag = lookup();
   const bool gravity = gravity_ > 0.0, damping = local_damping_;
   const double yacc = -gravity_, xacc = 0.0 * gravity_;
   // damping/cundall's factors 1 - gamma sign, with the sign an int as there.
@@ -288,16 +297,10 @@ void FixDarcyDrag::apply_all()
       fa[1] += m * yacc;
       fa[2] += m * 0.0;
     }
-    const double sx = (x[a][0] - xlo) * inv_dx - 0.5, sy = (x[a][1] - ylo) * inv_dy - 0.5;
-    if (sx >= -0.5 && sx <= sx_hi && sy >= -0.5 && sy <= sy_hi) {
-      int i = (int) sx, j = (int) sy;
-      i = i > last_i ? last_i : i;
-      j = j > last_j ? last_j : j;
-      const double tx = sx - i, ty = sy - j;
-      const double *g = table + 4 * (j * squares_x + i);
-      const double scale = minus_volume_factor * radius[a] * radius[a];
-      fa[0] += scale * (g[0] + g[1] * ty);
-      fa[1] += scale * (g[2] + g[3] * tx);
+    double fx, fy;
+    if (drag.at(x[a][0], x[a][1], radius[a], fx, fy)) {
+      fa[0] += fx;
+      fa[1] += fy;
     }
     if (damping) {
       // Only f x, y and the torque's z: fix enforce2d (before this fix) zeroed the others,
@@ -320,27 +323,26 @@ void FixDarcyDrag::sum_totals()
   const double *radius = atom->radius;
   const int *mask = atom->mask;
   const int nlocal = atom->nlocal;
-  const double inv_dx = 1.0 / dx_, inv_dy = 1.0 / dy_;
-  const int last_i = nx_ - 2, last_j = ny_ - 2, squares_x = nx_ - 1;
-  const double minus_volume_factor = -kPi * thickness_;
+  const DragLookup drag = lookup();
   double local[3] = {0.0, 0.0, 0.0};
   for (int a = 0; a < nlocal; ++a) {
     if (!(mask[a] & groupbit)) continue;
-    const double sx = (x[a][0] - xlo_) * inv_dx - 0.5, sy = (x[a][1] - ylo_) * inv_dy - 0.5;
-    if (!(sx >= -0.5 && sx <= nx_ - 0.5 && sy >= -0.5 && sy <= ny_ - 0.5)) {
+    double fx, fy;
+    if (!drag.at(x[a][0], x[a][1], radius[a], fx, fy)) {
       local[2] += 1.0;
       continue;
     }
-    int i = (int) sx, j = (int) sy;
-    i = i > last_i ? last_i : i;
-    j = j > last_j ? last_j : j;
-    const double *g = gradient_.data() + 4 * ((size_t) j * squares_x + i);
-    const double scale = minus_volume_factor * radius[a] * radius[a];
-    local[0] += scale * (g[0] + g[1] * (sy - j));
-    local[1] += scale * (g[2] + g[3] * (sx - i));
+    local[0] += fx;
+    local[1] += fy;
   }
   MPI_Allreduce(local, totals_, 3, MPI_DOUBLE, MPI_SUM, world);
   totals_current_ = true;
+}
+
+FixDarcyDrag::DragLookup FixDarcyDrag::lookup() const
+{
+  return DragLookup{xlo_, ylo_, 1.0 / dx_, 1.0 / dy_, nx_ - 0.5, ny_ - 0.5, -kPi * thickness_,
+                    nx_ - 2, ny_ - 2, nx_ - 1, gradient_.data()};
 }
 
 double FixDarcyDrag::compute_vector(int n)

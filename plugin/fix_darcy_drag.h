@@ -39,6 +39,7 @@ class FixDarcyDrag : public Fix {
   std::vector<double> factor_;      // seepage factor per cell (1: the force is -V grad p)
   double gamma_w_;                  // unit weight of water that splits buoyancy off
   std::vector<double> gradient_;    // A, B, C, D per square between four cell centres
+  struct DragLookup;
 
   double totals_[3];    // fx, fy, atoms outside: over all ranks, at the last step
   bool totals_current_;
@@ -50,6 +51,7 @@ class FixDarcyDrag : public Fix {
   void apply_all();
   void update_gradient_table();
   void sum_totals();
+  DragLookup lookup() const;    // the grid's drag per disk, for the loops over the atoms
 };
 
 }    // namespace LAMMPS_NS
