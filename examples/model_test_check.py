@@ -26,6 +26,7 @@ import numpy as np
 
 from coupling.config.run import load_run_config
 from coupling.output.series import read_time_series
+from coupling.report.run_data import read_dump
 
 START_SETTLING = 1e-3   # m: a layer has started to settle
 PLATEAU_SHARE = 0.1     # of the peak inrush rate
@@ -52,32 +53,22 @@ def plateaus(time: np.ndarray, mass: np.ndarray) -> list[tuple[float, float]]:
     return spans
 
 
-def _dump(path: pathlib.Path) -> tuple[int, np.ndarray, np.ndarray]:
-    """Step, ids and (x, y, radius) of a one-frame LAMMPS dump."""
-    lines = path.read_text().splitlines()
-    header = next(k for k, line in enumerate(lines) if line.startswith("ITEM: ATOMS"))
-    columns = lines[header].split()[2:]
-    table = np.loadtxt(lines[header + 1:], ndmin=2)
-    return int(lines[1]), table[:, columns.index("id")].astype(int), table[:, [columns.index(c) for c in ("x", "y", "radius")]]
-
-
 def surface_settlement(folder: pathlib.Path, tunnel_x: float, half_width: float,
                        dt: float) -> list[tuple[float, float]]:
     """(time s, settlement m) of the surface layer above the tunnel, from the dumps."""
     dumps = sorted((folder / "dumps").glob("atoms.*.dump"), key=lambda p: int(p.name.split(".")[1]))
     if not dumps:
         return []
-    _, ids, first = _dump(dumps[0])
-    top = first[:, 1] + first[:, 2]
+    first = read_dump(dumps[0], dt)
+    top = first.y + first.radius
     surface = np.quantile(top, 0.99)
-    d_max = 2 * first[:, 2].max()
-    chosen = ids[(top > surface - d_max) & (np.abs(first[:, 0] - tunnel_x) < half_width)]
-    start = first[np.isin(ids, chosen), 1].mean()
+    d_max = 2 * first.radius.max()
+    chosen = first.ids[(top > surface - d_max) & (np.abs(first.x - tunnel_x) < half_width)]
+    start = first.y[np.isin(first.ids, chosen)].mean()
     out = []
     for path in dumps:
-        step, ids_now, now = _dump(path)
-        kept = np.isin(ids_now, chosen)
-        out.append((step * dt, float(start - now[kept, 1].mean())))
+        frame = read_dump(path, dt)
+        out.append((frame.time_s, float(start - frame.y[np.isin(frame.ids, chosen)].mean())))
     return out
 
 

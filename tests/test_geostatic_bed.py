@@ -24,6 +24,7 @@ as strict xfails with what was measured, so that a preparation that meets them s
 """
 from __future__ import annotations
 
+import dataclasses
 import pathlib
 
 import numpy as np
@@ -129,8 +130,6 @@ SEEDS = (1, 2, 3, 4, 5)
 @pytest.fixture(scope="module")
 def quick_seeds(bed_cache):
     """The quick preset's bed at rest for each of ``SEEDS``: loads, geostatic pressure, bed."""
-    import dataclasses
-
     study = load_study_config(EXAMPLES / "quick.toml")
     found = []
     for seed in SEEDS:
