@@ -27,10 +27,11 @@ def test_cost_follows_disks_steps_and_throughput():
     assert plan.core_hours_leakage == pytest.approx(plan.core_hours_per_simulated_s * 10.0)
     assert plan.pressure_cells == (160, 132) and plan.porosity_cells == (40, 33)
     assert plan.suggested_ranks == plan.disks // 5000
-    # The measured default: the model test costs about what its 2-rank runs took (17.5 min
-    # per simulated second on 2 cores, README), within a factor of 1.5.
+    # The measured default: the model test costs about what its 2-rank leakage stage took
+    # after the lean step (4.22-4.27 s per interval, README: 0.236 core-hours per simulated
+    # second), within a factor of 1.5.
     measured = plan_run(config, MEASURED).core_hours_per_simulated_s
-    assert 0.58 / 1.5 < measured < 0.58 * 1.5
+    assert 0.236 / 1.5 < measured < 0.236 * 1.5
     text = format_plan(plan, ranks=2)
     assert f"{plan.disks:,}" in text and "wall time on 2" in text
 
@@ -42,6 +43,11 @@ def test_reads_a_bench_result(tmp_path):
         "growth": {"bed_resident_bytes_per_atom_slope": 900.0}}}))
     throughput = read_throughput(path)
     assert throughput.atom_steps_per_core_second == 2.5e6 and throughput.bytes_per_disk == 900.0
+    assert throughput.bed_rate == 2.5e6
+    measured = path.read_text().replace('{"fine/bonded"', '{"fine/lean": {"median": 4e6}, "fine/bonded"')
+    path.write_text(measured)
+    lean = read_throughput(path)
+    assert lean.atom_steps_per_core_second == 4e6 and lean.bed_rate == 2.5e6
     path.write_text("{}")
     with pytest.raises(ValueError, match="results.json"):
         read_throughput(path)

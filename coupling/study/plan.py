@@ -31,17 +31,25 @@ from coupling.strata.packing import diameters_for_porosity, soil_area
 
 @dataclass(frozen=True)
 class Throughput:
-    """Atom-steps per second of one core, where it was measured, and memory per disk."""
+    """Atom-steps per second of one core in the leakage step and in the bed stages (whose
+    decks have the region walls and separate force fixes), where they were measured, and
+    memory per disk."""
 
     atom_steps_per_core_second: float
     bytes_per_disk: float
     source: str
+    bed_atom_steps_per_core_second: float | None = None
+
+    @property
+    def bed_rate(self) -> float:
+        return self.bed_atom_steps_per_core_second or self.atom_steps_per_core_second
 
 
 MEASURED = Throughput(
-    atom_steps_per_core_second=4.22e6, bytes_per_disk=1120.0,
-    source="bench/run of 2026-12-15 (2-core host): a packed bonded bed of 0.25-2.5 mm disks with "
-           "every strata fix on (bench_polydisperse, median); 1.12 kB per disk (bench_growth)")
+    atom_steps_per_core_second=12.8e6, bed_atom_steps_per_core_second=8.35e6, bytes_per_disk=1120.0,
+    source="bench/run of 2026-12-17 (2-core host): a packed bonded bed of 0.25-2.5 mm disks, the "
+           "leakage step's walls and fused pass (bench_polydisperse fine/lean, median; the bed "
+           "stages' fixes: fine/bonded); 1.12 kB per disk (bench_growth)")
 """The throughput measured on these machines; ``cavein plan --bench FILE`` reads a newer one."""
 
 BYTES_PER_RANK = 100 * 2 ** 20
@@ -85,11 +93,12 @@ def read_throughput(results_json: pathlib.Path) -> Throughput:
         measured = sections["polydisperse"]["atom_steps_per_cpu_second"]
         # The leakage step's own throughput where measured (the lean step), else the bed's.
         rate = (measured.get("fine/lean") or measured["fine/bonded"])["median"]
+        bed_rate = measured["fine/bonded"]["median"]
         per_disk = sections.get("growth", {}).get("bed_resident_bytes_per_atom_slope") or MEASURED.bytes_per_disk
         started = results.get("environment", {}).get("started_utc", "?")
     except (OSError, ValueError, KeyError, TypeError) as error:
         raise ValueError(f"{path}: not a bench/run result with a polydisperse throughput ({error})") from error
-    return Throughput(float(rate), float(per_disk), f"{path} ({started})")
+    return Throughput(float(rate), float(per_disk), f"{path} ({started})", float(bed_rate))
 
 
 def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
@@ -116,7 +125,7 @@ def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
         memory_bytes_one_rank=disks * throughput.bytes_per_disk + BYTES_PER_RANK,
         core_hours_per_simulated_s=core_hours,
         core_hours_leakage=core_hours * config.intervals * config.coupling.interval,
-        core_hours_bed_max=disks * build_steps / throughput.atom_steps_per_core_second / 3600.0,
+        core_hours_bed_max=disks * build_steps / throughput.bed_rate / 3600.0,
         suggested_ranks=max(1, disks // DISKS_PER_RANK), throughput=throughput)
 
 
@@ -140,7 +149,7 @@ def format_plan(plan: RunPlan, ranks: int | None = None) -> str:
         f"wall time on {ranks:<4d}     {plan.wall_hours_per_simulated_s(ranks):,.2f} h per simulated second "
         "at ideal scaling",
         f"throughput            {plan.throughput.atom_steps_per_core_second / 1e6:.2f} M atom-steps/s "
-        f"per core, from {plan.throughput.source}",
+        f"per core (bed stages {plan.throughput.bed_rate / 1e6:.2f} M), from {plan.throughput.source}",
     ]
     return "\n".join(lines)
 

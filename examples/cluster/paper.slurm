@@ -1,7 +1,8 @@
 #!/bin/bash
 # examples/paper.toml (the paper's 0.25-2.5 mm disks, about 228 000 of them) on a Slurm
 # cluster, in as many sittings as the wall-time limit needs. `cavein plan examples/paper.toml`
-# prints its size and cost (about 65 core-hours per simulated second by the cost model).
+# prints its size and cost (about 21 core-hours per simulated second by the cost model, from
+# the lean step's throughput measured on 2026-12-17; a slower host costs more).
 #
 #   sbatch examples/cluster/paper.slurm          # from the repository root, once
 #
@@ -10,8 +11,11 @@
 # series.h5 and exits with code 5 ("stopped, resumable"); the script then requeues the job,
 # and the next sitting goes on with --resume. An interval of paper.toml takes about
 # 43 000 steps: at 64 ranks well under a minute, so ten minutes is ample. The bed is built
-# in the first sitting and kept in ./beds; its build does not resume yet, so it must fit in
-# one sitting (at most 87 core-hours by the cost model: under 2 h on 64 ranks).
+# in the first sittings and kept in ./beds: the level bed's settling writes a checkpoint every
+# 0.02 s and a killed build continues from it; each later stage (the cut and the floor servo,
+# then the bonded rest) starts again from the last finished one, so each must fit in one
+# sitting (the whole build is at most 54 core-hours by the cost model: under an hour on 64
+# ranks).
 #SBATCH --job-name=cavein-paper
 #SBATCH --ntasks=64
 #SBATCH --time=24:00:00
