@@ -93,6 +93,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     """
     rank = 0 if comm is None else comm.rank
     out = pathlib.Path(out)
+    # A run killed before its first checkpoint (in the bed build, which a scheduler's sitting
+    # may not outlast, or in its first intervals) resumes from the leak's start, on the bed
+    # from where its build stopped: the cache keeps each finished stage and the level bed's
+    # settling checkpoints (coupling.strata.bed).
+    resume = resume and (out / STATE).exists()
     # The checkpoint is read before anything is built or written: a damaged one is refused at once.
     saved = read_checkpoint(out) if resume else None
     if rank == 0:

@@ -11,11 +11,12 @@
 # series.h5 and exits with code 5 ("stopped, resumable"); the script then requeues the job,
 # and the next sitting goes on with --resume. An interval of paper.toml takes about
 # 43 000 steps: at 64 ranks well under a minute, so ten minutes is ample. The bed is built
-# in the first sittings and kept in ./beds: the level bed's settling writes a checkpoint every
-# 0.02 s and a killed build continues from it; each later stage (the cut and the floor servo,
-# then the bonded rest) starts again from the last finished one, so each must fit in one
-# sitting (the whole build is at most 54 core-hours by the cost model: under an hour on 64
-# ranks).
+# in the first sittings and kept in ./beds: SIGTERM there ends the sitting at once (exit 143),
+# the script requeues it too, and --resume continues the build. The level bed's settling
+# writes a checkpoint every 0.02 s and goes on from the last one; each later stage (the cut
+# and the floor servo, then the bonded rest) starts again from the last finished one, so each
+# must fit in one sitting (the whole build is at most 54 core-hours by the cost model: under
+# an hour on 64 ranks).
 #SBATCH --job-name=cavein-paper
 #SBATCH --ntasks=64
 #SBATCH --time=24:00:00
@@ -27,13 +28,15 @@
 set -u
 out=runs/paper
 resume=()
-if [ -f "$out/checkpoint.json" ]; then
+if [ -f "$out/run.json" ]; then
+  # An earlier sitting started this run: go on from its checkpoint, or from where its bed
+  # build stopped when it had none yet.
   resume=(--resume)
 fi
 srun cavein run examples/paper.toml --out "$out" --cache beds "${resume[@]}"
 status=$?
-if [ "$status" -eq 5 ]; then
-  echo "stopped at the time limit with a checkpoint; requeued"
+if [ "$status" -eq 5 ] || [ "$status" -eq 143 ]; then
+  echo "stopped at the time limit (exit $status); requeued"
   scontrol requeue "$SLURM_JOB_ID"
   exit 0
 fi
