@@ -105,6 +105,8 @@ class RunOutputs:
         else:
             series = TimeSeriesWriter.resume(path, rows=resume_rows)
         snapshots = SnapshotWriter(folder / "snapshots", grid)
+        if resume_rows is None:
+            snapshots.discard_after(-1)     # a run begun afresh where an earlier one was killed
         outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots,
                       steps_per_interval=config.steps_per_interval,
                       sample_series=_open_samples(folder / SAMPLES_FILE, resume_rows, resume_interval))
