@@ -59,7 +59,7 @@ def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path, de
 
     lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
     (scratch / "dumps").mkdir(exist_ok=True)   # the deck's dump writes step 0 regardless
-    variables = leak_variables(config, setup, scratch, floor=bed.floor)
+    variables = leak_variables(config, setup, scratch, floor=bed.floor, ranks=1 if comm is None else comm.size)
     # No dumps or thermo output inside the timed intervals: only the step and the coupling.
     variables.update(bed=bed.at_rest, bed_format="restart", fresh="yes",
                      dump_every=10 ** 8, thermo_every=10 ** 8)

@@ -18,9 +18,10 @@ from coupling.config.run import CouplingSettings, RunConfig
 from coupling.config.strata import STRATA_SECTIONS
 
 #: Keys that may change on a resume: the run's length, the output and checkpoint cadence,
-#: and the speed limit that only stops a run (it does not act on the disks).
+#: the speed limit that only stops a run (it does not act on the disks), and when the ranks
+#: rebalance (it moves subdomain boundaries, not disks, as a change of rank count does).
 FREE_KEYS = ("coupling.duration_s", "coupling.snapshot_every", "coupling.checkpoint_every",
-             "coupling.max_speed_m_s")
+             "coupling.max_speed_m_s", "coupling.balance_threshold")
 
 
 def _sections(config: RunConfig):

@@ -55,6 +55,9 @@ class CouplingSettings:
     volume of soil, shared by its disks (n: the porosity cell's area porosity), which adds
     the fluid-grain drag ``n gamma_w i`` per unit volume that the paper's form leaves out.
     The buoyancy ``V gamma_w`` is the same in both (:mod:`coupling.leakage.flow`).
+    ``balance_threshold``: at the end of each interval, when the rank holding the most disks
+    holds more than this times the mean, LAMMPS shifts the ranks' subdomain boundaries until
+    they hold about as many (``fix balance``; the cave empties part of the box).
     ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
     between disks, engine liggghts only (0: none). ``engine``: the
     DEM code of the strata stage, ``"lammps"`` (default) or ``"liggghts"``.
@@ -94,6 +97,9 @@ class CouplingSettings:
     contact_damping: float | None = key("contact_damping", allowed=within(0, 1, "()", "damping_mode viscous only"),
                                         default=None)
     drag_law: str = key("drag_law", None, one_of(*DRAG_LAWS), default="paper")
+    balance_threshold: float = key("balance_threshold", allowed=at_least(
+                                   1, "most disks on a rank over the mean; above the rank count: never"),
+                                   default=1.1)
 
     def __post_init__(self) -> None:
         check_keys(self)

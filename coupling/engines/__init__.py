@@ -61,6 +61,9 @@ class Engine(Protocol):
     def local_disks(self) -> tuple[np.ndarray, np.ndarray]:
         """IDs and (x, y) positions (m) of the disks this rank holds, as copies."""
 
+    def rank_imbalance(self) -> float:
+        """Most disks on one rank over the mean per rank (1 on one rank; a collective call)."""
+
     def bond_counts(self) -> dict[str, int]:
         """Counts as :func:`coupling.lammps.contacts.bond_counts` (zeros where the engine has no bonds)."""
 

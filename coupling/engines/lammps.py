@@ -20,9 +20,9 @@ from coupling.lammps.wall import wall_contacts
 from coupling.strata.bed import model_variables, open_bed
 
 
-def leak_variables(config, setup, out: pathlib.Path, floor: float = 0.0) -> dict[str, object]:
+def leak_variables(config, setup, out: pathlib.Path, floor: float = 0.0, ranks: int = 1) -> dict[str, object]:
     """Variables of ``strata_leak.in`` for this run (``setup``: the run's flow set-up; ``floor``:
-    the bed's floor height, m)."""
+    the bed's floor height, m; ``ranks``: MPI ranks running it)."""
     g = setup.grid
     steps = config.steps_per_interval
     return dict(model_variables(config.strata, dt=config.timestep, damping=config.leakage_damping, floor=floor),
@@ -33,6 +33,7 @@ def leak_variables(config, setup, out: pathlib.Path, floor: float = 0.0) -> dict
                 loads_every=loads_every(config), loads_window=steps,
                 dump_file=out / "dumps" / "atoms.*.dump", dump_every=steps * config.coupling.snapshot_every,
                 thermo_every=steps * config.coupling.snapshot_every,
+                ranks=ranks, balance_every=steps, balance_threshold=config.coupling.balance_threshold,
                 **contact_dashpot_variables(config.contact_damping))
 
 
@@ -99,7 +100,7 @@ class LammpsEngine:
         log = out / ("log.lammps" if not resume else "log.resume.lammps")
         lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
         try:
-            variables = leak_variables(config, setup, out, floor=bed.floor)
+            variables = leak_variables(config, setup, out, floor=bed.floor, ranks=1 if comm is None else comm.size)
             variables.update(bed=start_file, bed_format="restart", fresh="no" if resume else "yes")
             run_deck(lmp, "strata_leak.in", variables)
             if opened:
@@ -162,6 +163,11 @@ class LammpsEngine:
 
     def bond_counts(self) -> dict[str, int]:
         return bond_counts(self.lmp)
+
+    def rank_imbalance(self) -> float:
+        n = self.lmp.extract_global("nlocal")
+        counts = [n] if self.comm is None or self.comm.size == 1 else self.comm.allgather(n)
+        return max(counts) / (sum(counts) / len(counts)) if sum(counts) else 1.0
 
     def drag_totals(self) -> tuple[float, float, int]:
         fx, fy = self.fix.total_drag()

@@ -241,6 +241,9 @@ class LiggghtsEngine:
     def bond_counts(self) -> dict[str, int]:
         return dict.fromkeys(COUNT_NAMES, 0)
 
+    def rank_imbalance(self) -> float:
+        return 1.0  # one process holds every disk
+
     def drag_totals(self) -> tuple[float, float, int]:
         return self.drag_total[0], self.drag_total[1], self.outside
 

@@ -40,6 +40,10 @@ SECTOR_AXIS, LAYER_AXIS = "sector_angle_deg", "layer_height_m"
 SAMPLES_FILE = "sector_samples.h5"
 
 
+#: Series columns added after runs had been written; a resumed older run leaves them out.
+ADDED_COLUMNS = ("rank_imbalance",)
+
+
 def sample_columns() -> list[Column]:
     """Columns of ``sector_samples.h5``: the time of each sample (s, from the leak's start),
     the coupling interval whose run took it (1 for the first), the 12 sector pressures."""
@@ -68,6 +72,7 @@ def series_columns(layers: int) -> list[Column]:
         Column("drag_y_N_per_m", "N/m"),
         Column("atoms_outside_grid", "1", dtype="int64"),
         Column("opened", "1", dtype="int64"),
+        Column("rank_imbalance", "1"),
     ]
 
 
@@ -118,7 +123,8 @@ class RunOutputs:
         return outputs
 
     def row(self, values: dict) -> None:
-        self.series.append(values)
+        # A run resumed from a file begun before a column was added goes on without it.
+        self.series.append({k: v for k, v in values.items() if k in self.series.columns or k not in ADDED_COLUMNS})
 
     def samples(self, interval: int, time_s, pressure_kpa) -> None:
         """Append the samples of ``interval`` (times in s, pressures in kPa, one row of 12 each)."""

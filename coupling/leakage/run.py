@@ -248,6 +248,7 @@ def _record(outputs, state: CouplingState, engine, loads, settlement, fields, ex
     t = 0: the bed's, and no flow yet); ``extrados`` the pore pressure (kPa) and bedding of
     each sector. Returns the bond counts."""
     counts = engine.bond_counts()
+    imbalance = engine.rank_imbalance()
     drag_x, drag_y, outside = engine.drag_totals()
     sampled = engine.sector_statistics() if state.rows > 0 else None
     samples = engine.sector_samples() if state.interval > 0 else None
@@ -271,7 +272,7 @@ def _record(outputs, state: CouplingState, engine, loads, settlement, fields, ex
         porosity_mean=float(np.nanmean(porosity)), porosity_max=float(np.nanmax(porosity[soil])),
         bonds_intact=counts["intact"], bonds_broken=counts["broken"],
         drag_x_N_per_m=drag_x, drag_y_N_per_m=drag_y, atoms_outside_grid=outside,
-        opened=int(state.opened)))
+        opened=int(state.opened), rank_imbalance=imbalance))
     state.rows += 1
     return counts
 
