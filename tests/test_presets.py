@@ -19,7 +19,8 @@ from coupling.study.sweep import load_sweep
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 
-@pytest.mark.parametrize("name, res_at_least", [("quick", 10.0), ("model_test", 16.0), ("paper", 45.0)])
+@pytest.mark.parametrize("name, res_at_least", [("quick", 10.0), ("model_test", 16.0), ("paper", 45.0),
+                                                ("paper_window", 45.0)])
 def test_presets_are_valid_studies_and_meet_the_particle_size_check(name, res_at_least):
     study = load_study_config(EXAMPLES / f"{name}.toml")
     strata = study.run.strata
@@ -38,6 +39,23 @@ def test_paper_preset_is_the_papers_model():
     c = strata.contacts
     assert (c.kn, c.ks, c.friction, c.wall_kn, c.wall_ks, c.wall_friction, c.damping) == pytest.approx(
         (1e8, 5e7, 0.8, 1e8, 1e8, 0.6, 0.7))
+
+
+def test_paper_window_is_paper_toml_around_the_tunnel():
+    # The window keeps paper.toml's grains, contacts, bonds, timestep and coupling; its box is
+    # 300 x 300 mm centred on the tunnel, and its water table the paper's ground surface.
+    paper, window = (load_study_config(EXAMPLES / f"{name}.toml").run for name in ("paper", "paper_window"))
+    for section in ("particles", "contacts", "bonds", "opening"):
+        assert getattr(window.strata, section) == getattr(paper.strata, section), section
+    assert window.timestep == paper.timestep and window.steps_per_interval == paper.steps_per_interval
+    assert (window.coupling.cell, window.coupling.soil, window.coupling.drag_law) == (
+        paper.coupling.cell, paper.coupling.soil, paper.coupling.drag_law)
+    assert (window.strata.domain.width, window.strata.domain.height) == pytest.approx((0.3, 0.3))
+    ring = window.strata.tunnel_geometry
+    assert (ring.cx, ring.cy) == pytest.approx((0.15, 0.15))
+    paper_surface_above_crown = paper.strata.tunnel.crown_depth
+    assert window.water_table == pytest.approx(ring.cy + ring.radius + paper_surface_above_crown)
+    assert window.intervals == 3
 
 
 def test_sweep_example_cases_are_valid():
