@@ -11,7 +11,7 @@ MODULES = ["coupling." + m for m in (
     "lammps.plugin", "lammps.data_files",
     "output.series", "output.snapshots", "output.vtk", "output.network",
     "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors", "strata.geostatic",
-    "strata.floor_servo",
+    "strata.floor_servo", "strata.creep",
     "study.summary", "study.sweep", "report.sweep_figure", "report.style")]
 MODULES += ["cavein", "cavein.rundir", "cavein.study"]
 MODULES += ["structural"] + ["structural." + m for m in (
