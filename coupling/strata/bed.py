@@ -5,7 +5,9 @@ and, once bonded, the bond state), ``bed.data`` (a data file for other tools) an
 ``bed.json`` (what was measured). Stage 2 bonds the bed (when bonds are on) and brings it
 to a static rest; ``at_rest.restart`` holds that state, where the leakage stage starts, and
 the loads in ``bed.json`` are measured on it. ``bed.json`` is written last, atomically: a
-folder without it is an unfinished build and is built again.
+folder without it is an unfinished build and is built again. The rest writes checkpoints
+(``rest.checkpoint.a`` and ``.b``, with ``rest.json``), and a build that finds them continues
+the rest from the newest, as the level bed's settling does from its own.
 
 The stages before are kept too, each in its own folder and reused by every bed that shares
 it, so that a build killed in a later stage starts from the last finished one: stage 1,
@@ -294,11 +296,12 @@ CHECKPOINTS = ("level.checkpoint.a", "level.checkpoint.b")
 CHECKPOINT_TIME = 0.02  # s of settling between two checkpoints of the level bed
 
 
-def _checkpoints(folder: pathlib.Path, comm=None) -> list[pathlib.Path]:
-    """The level bed's checkpoints in ``folder``, newest first (rank 0's view, shared)."""
+def _checkpoints(folder: pathlib.Path, comm=None, names=CHECKPOINTS) -> list[pathlib.Path]:
+    """The checkpoints ``names`` (default: the level bed's) in ``folder``, newest first
+    (rank 0's view, shared)."""
     found = None
     if comm is None or comm.rank == 0:
-        files = [folder / name for name in CHECKPOINTS if (folder / name).is_file()]
+        files = [folder / name for name in names if (folder / name).is_file()]
         found = sorted(files, key=lambda path: path.stat().st_mtime, reverse=True)
     return found if comm is None else comm.bcast(found, root=0)
 
@@ -346,22 +349,61 @@ def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, f
     return packed
 
 
+REST_CHECKPOINTS = ("rest.checkpoint.a", "rest.checkpoint.b")
+REST_RECORD = "rest.json"   # the step at which the rest ends at the latest, for a resumed rest
+
+
 def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
-    """Stage 2 (``strata_bond.in``): bond the bed, bring it to static rest, measure its loads."""
-    lmp, library = open_bed(config, bed, log=bed.folder / "rest.log", comm=comm, setup=False)
+    """Stage 2 (``strata_bond.in``, ``strata_rest.in``): bond the bed, bring it to static
+    rest, measure its loads.
+
+    The rest writes a checkpoint every ``CHECKPOINT_TIME`` to two restart files in turn, as
+    the level bed's settling does; a build that finds one continues the rest from the newest
+    that LAMMPS can read (the bonds are in it), up to the same last step.
+    """
+    rank = 0 if comm is None else comm.rank
+    folder = bed.folder
+    b = config.bonds
+    variables = dict(model_variables(config, floor=bed.floor), bed_format="restart",
+                     static_gamma=mean_disk_mass(config) / STATIC_RELAXATION, settle_speed=STATIC_SPEED,
+                     checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)),
+                     checkpoint_a=folder / REST_CHECKPOINTS[0], checkpoint_b=folder / REST_CHECKPOINTS[1],
+                     out_restart=bed.at_rest)
+    record = _load_record(folder / REST_RECORD)
+    lmp = library = None
+    for checkpoint in (_checkpoints(folder, comm, REST_CHECKPOINTS) if record else []):
+        lmp, library = open_bed(config, bed, log=folder / "rest.resume.log", comm=comm, setup=False)
+        try:
+            run_deck(lmp, "strata_state.in", dict(variables, bed=checkpoint))
+            break
+        except Exception as error:      # noqa: BLE001 (LAMMPS raises a bare Exception on a torn file)
+            lmp.close()
+            lmp = None
+            if "restart" not in str(error).lower():
+                raise
+    if lmp is None:
+        lmp, library = open_bed(config, bed, log=folder / "rest.log", comm=comm, setup=False)
+        try:
+            run_deck(lmp, "strata_bond.in", dict(variables, bed=bed.restart, bonding="yes" if b.enabled else "no",
+                                                 gap_tolerance=b.gap_tolerance, **b.deck_variables()))
+        except Exception:
+            lmp.close()
+            raise
+        record = dict(rest_end_step=int(lmp.extract_global("ntimestep")) + int(STATIC_TIME / bed.timestep))
+        if rank == 0:
+            write_json_atomic(folder / REST_RECORD, record)
     try:
-        b = config.bonds
-        run_deck(lmp, "strata_bond.in", dict(
-            model_variables(config, floor=bed.floor), bed=bed.restart, bed_format="restart",
-            bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance, **b.deck_variables(),
-            static_gamma=mean_disk_mass(config) / STATIC_RELAXATION,
-            static_steps=int(STATIC_TIME / bed.timestep), settle_speed=STATIC_SPEED,
-            out_restart=bed.at_rest))
+        step = int(lmp.extract_global("ntimestep"))
+        run_deck(lmp, "strata_rest.in", dict(variables, rest_end=max(step, record["rest_end_step"])))
         loads = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
-        return dataclasses.replace(
+        rested = dataclasses.replace(
             bed, bonds=int(bond_counts(lmp)["intact"]), weight=bed_weight(lmp),
             buoyancy=DarcyDragFix.attach(lmp, library, "pore_water").total_drag()[1],
             wall_reaction=wall_reaction(lmp), tunnel_uplift=upward_resultant(lmp),
             sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
     finally:
         lmp.close()
+    if rank == 0:
+        for name in (*REST_CHECKPOINTS, REST_RECORD):
+            (folder / name).unlink(missing_ok=True)
+    return rested

@@ -12,11 +12,11 @@
 # and the next sitting goes on with --resume. An interval of paper.toml takes about
 # 43 000 steps: at 64 ranks well under a minute, so ten minutes is ample. The bed is built
 # in the first sittings and kept in ./beds: SIGTERM there ends the sitting at once (exit 143),
-# the script requeues it too, and --resume continues the build. The level bed's settling
-# writes a checkpoint every 0.02 s and goes on from the last one; each later stage (the cut
-# and the floor servo, then the bonded rest) starts again from the last finished one, so each
-# must fit in one sitting (the whole build is at most 54 core-hours by the cost model: under
-# an hour on 64 ranks).
+# the script requeues it too, and --resume continues the build. The level bed's settling and
+# the bonded bed's rest write a checkpoint every 0.02 s and go on from the last one; the cut
+# and the floor servo between them start again from the level bed, so that stage must fit
+# in one sitting (the whole build is at most 54 core-hours by the cost model: under an hour
+# on 64 ranks).
 #SBATCH --job-name=cavein-paper
 #SBATCH --ntasks=64
 #SBATCH --time=24:00:00
