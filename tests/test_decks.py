@@ -47,14 +47,13 @@ def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
                             out_restart=tmp_path / "bed.restart", out_data=tmp_path / "bed.data"), tmp_path)
     assert tunnel.returncode == 0, tunnel.stdout[-2000:] + tunnel.stderr
     assert "tunnel cut:" in tunnel.stdout and (tmp_path / "bed.data").is_file()
-    # Stage 2: the bonding and the rest after it, in one instance (bed.data starts at step 0).
+    # Stage 2: the bonding, the rest (which cavein runs from Python, here one run) and its end.
     stage2 = tmp_path / "bond_and_rest.in"
-    stage2.write_text(f"include {deck_folder() / 'strata_bond.in'}\ninclude {deck_folder() / 'strata_rest.in'}\n")
+    stage2.write_text(f"include {deck_folder() / 'strata_bond.in'}\ninclude {deck_folder() / 'strata_rest.in'}\n"
+                      f"run 200\ninclude {deck_folder() / 'strata_rest_end.in'}\n")
     bond = lmp(stage2, dict(shared, bed=tmp_path / "bed.data", bed_format="data", bonding="yes",
                             gap_tolerance=0.1, tensile_strength=36, shear_strength=36, bond_area=0,
-                            static_gamma=100, rest_end=200, settle_speed=1e-4, checkpoint_steps=100,
-                            checkpoint_a=tmp_path / "rest.checkpoint.a", checkpoint_b=tmp_path / "rest.checkpoint.b",
-                            out_restart=tmp_path / "at_rest.restart"), tmp_path)
+                            static_gamma=100, settle_speed=1e-4, out_restart=tmp_path / "at_rest.restart"), tmp_path)
     assert bond.returncode == 0, bond.stdout[-2000:] + bond.stderr
-    assert (tmp_path / "at_rest.restart").is_file() and (tmp_path / "rest.checkpoint.a").is_file()
+    assert (tmp_path / "at_rest.restart").is_file()
     assert "bond/contacts" in (tmp_path / "bond_and_rest.in.log").read_text()

@@ -242,6 +242,22 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     return bed
 
 
+def _rest(lmp, last_step: int, piece: int, checkpoints: list[pathlib.Path], speed: float) -> None:
+    """Run the rest set up by ``strata_rest.in`` until its ``fix halt`` ends it (checked every
+    1000 steps) or the step count reaches ``last_step``, in pieces of ``piece`` steps with a
+    checkpoint restart after each piece but the last, to the ``checkpoints`` in turn."""
+    turn = 0
+    while (step := int(lmp.extract_global("ntimestep"))) < last_step:
+        target = min(last_step, step + piece)
+        lmp.command(f"run {target} upto")
+        reached = int(lmp.extract_global("ntimestep"))
+        halted = reached < target or (reached % 1000 == 0 and lmp.extract_variable("rms_speed") < speed)
+        if halted or reached >= last_step:
+            return
+        lmp.command(f"write_restart {checkpoints[turn]}")
+        turn = 1 - turn
+
+
 def _load_record(path: pathlib.Path) -> dict | None:
     return json.loads(path.read_text()) if path.is_file() else None
 
@@ -357,18 +373,18 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     """Stage 2 (``strata_bond.in``, ``strata_rest.in``): bond the bed, bring it to static
     rest, measure its loads.
 
-    The rest writes a checkpoint every ``CHECKPOINT_TIME`` to two restart files in turn, as
-    the level bed's settling does; a build that finds one continues the rest from the newest
-    that LAMMPS can read (the bonds are in it), up to the same last step.
+    The rest runs in pieces of ``CHECKPOINT_TIME`` with a checkpoint restart after each piece
+    but the last, to two files in turn (:func:`_rest`; a rest shorter than one piece runs as
+    one ``run`` and comes out bit for bit as before the checkpoints); a build that finds one
+    continues the rest from the newest that LAMMPS can read (the bonds are in it), up to the
+    same last step.
     """
     rank = 0 if comm is None else comm.rank
     folder = bed.folder
     b = config.bonds
     variables = dict(model_variables(config, floor=bed.floor), bed_format="restart",
                      static_gamma=mean_disk_mass(config) / STATIC_RELAXATION, settle_speed=STATIC_SPEED,
-                     checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)),
-                     checkpoint_a=folder / REST_CHECKPOINTS[0], checkpoint_b=folder / REST_CHECKPOINTS[1],
-                     out_restart=bed.at_rest)
+                     checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)), out_restart=bed.at_rest)
     record = _load_record(folder / REST_RECORD)
     lmp = library = None
     for checkpoint in (_checkpoints(folder, comm, REST_CHECKPOINTS) if record else []):
@@ -393,8 +409,10 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
         if rank == 0:
             write_json_atomic(folder / REST_RECORD, record)
     try:
-        step = int(lmp.extract_global("ntimestep"))
-        run_deck(lmp, "strata_rest.in", dict(variables, rest_end=max(step, record["rest_end_step"])))
+        run_deck(lmp, "strata_rest.in", variables)
+        _rest(lmp, record["rest_end_step"], variables["checkpoint_steps"], [folder / n for n in REST_CHECKPOINTS],
+              STATIC_SPEED)
+        run_deck(lmp, "strata_rest_end.in", variables)
         loads = sector_loads(config.tunnel_geometry, *wall_contacts(lmp))
         rested = dataclasses.replace(
             bed, bonds=int(bond_counts(lmp)["intact"]), weight=bed_weight(lmp),
