@@ -281,7 +281,7 @@ def test_sigterm_under_mpi_stops_every_rank_after_the_same_interval(tiny, bed_ca
 
 
 def _signal_self_when(series: pathlib.Path, rows: int, signals: list) -> threading.Thread:
-    """Send this process ``signals`` (0.05 s apart) once ``series`` has ``rows`` rows."""
+    """Send this process ``signals`` (distinct), back to back, once ``series`` has ``rows`` rows."""
     # The rows are counted in another process: HDF5 refuses to open a file for writing (the
     # writer opens series.h5 for each row) while the same process holds it open to read.
     probe = ("import sys; from coupling.output import read_time_series; "
@@ -294,9 +294,13 @@ def _signal_self_when(series: pathlib.Path, rows: int, signals: list) -> threadi
             if count.returncode == 0 and int(count.stdout.strip() or 0) >= rows:
                 break
             time.sleep(0.1)
+        # Back to back: with a pause between them the run could end its interval on the first
+        # (a clean stop) before the second came, as it did on a loaded host (2026-12-17). The
+        # kernel merges a signal into a pending one of the same number, so back-to-back
+        # signals must differ.
+        assert len(set(signals)) == len(signals), "the kernel would merge repeated signals"
         for number in signals:
             os.kill(os.getpid(), number)
-            time.sleep(0.05)
     thread = threading.Thread(target=send, daemon=True)
     thread.start()
     return thread
@@ -313,10 +317,11 @@ def test_from_python_one_signal_stops_with_a_checkpoint_two_raise_keyboard_inter
     assert stop.value.signal_name == "SIGTERM" and stop.value.checkpointed
     assert checkpoint_is_whole(out)["interval"] == stop.value.interval
     assert closed_rows(out) == csv_rows(out) == stop.value.interval + 1
-    # Twice: a KeyboardInterrupt (not the end of the process: a notebook's kernel lives on),
-    # the files closed on the way out, the handlers as they were before the run.
+    # Twice (SIGINT, then SIGTERM: either counts): a KeyboardInterrupt (not the end of the
+    # process: a notebook's kernel lives on), the files closed on the way out, the handlers
+    # as they were before the run.
     before = signal.getsignal(signal.SIGINT)
-    sender = _signal_self_when(out / "series.h5", stop.value.interval + 2, [signal.SIGINT, signal.SIGINT])
+    sender = _signal_self_when(out / "series.h5", stop.value.interval + 2, [signal.SIGINT, signal.SIGTERM])
     with pytest.raises(KeyboardInterrupt):
         run_leakage(tiny, out, cache=bed_cache, progress=False, resume=True)
     sender.join()
