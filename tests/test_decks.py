@@ -53,7 +53,7 @@ def test_pack_and_bond_decks_run_with_plain_lmp(tmp_path):
                       f"run 200\ninclude {deck_folder() / 'strata_rest_end.in'}\n")
     bond = lmp(stage2, dict(shared, bed=tmp_path / "bed.data", bed_format="data", bonding="yes",
                             gap_tolerance=0.1, tensile_strength=36, shear_strength=36, bond_area=0,
-                            static_gamma=100, settle_speed=1e-4, out_restart=tmp_path / "at_rest.restart"), tmp_path)
+                            static_gamma=100, settle_speed=1e-4, halt_every=1000, out_restart=tmp_path / "at_rest.restart"), tmp_path)
     assert bond.returncode == 0, bond.stdout[-2000:] + bond.stderr
     assert (tmp_path / "at_rest.restart").is_file()
     assert "bond/contacts" in (tmp_path / "bond_and_rest.in.log").read_text()

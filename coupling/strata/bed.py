@@ -244,14 +244,14 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
 
 def _rest(lmp, last_step: int, piece: int, checkpoints: list[pathlib.Path], speed: float) -> None:
     """Run the rest set up by ``strata_rest.in`` until its ``fix halt`` ends it (checked every
-    1000 steps) or the step count reaches ``last_step``, in pieces of ``piece`` steps with a
-    checkpoint restart after each piece but the last, to the ``checkpoints`` in turn."""
+    :data:`HALT_EVERY` steps) or the step count reaches ``last_step``, in pieces of ``piece``
+    steps with a checkpoint restart after each piece but the last, to the ``checkpoints`` in turn."""
     turn = 0
     while (step := int(lmp.extract_global("ntimestep"))) < last_step:
         target = min(last_step, step + piece)
         lmp.command(f"run {target} upto")
         reached = int(lmp.extract_global("ntimestep"))
-        halted = reached < target or (reached % 1000 == 0 and lmp.extract_variable("rms_speed") < speed)
+        halted = reached < target or (reached % HALT_EVERY == 0 and lmp.extract_variable("rms_speed") < speed)
         if halted or reached >= last_step:
             return
         lmp.command(f"write_restart {checkpoints[turn]}")
@@ -276,17 +276,12 @@ def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
     can be built over several sittings.
     """
     rank = 0 if comm is None else comm.rank
-    checkpoints = _checkpoints(folder, comm)
-    for checkpoint in checkpoints:
-        try:
-            level = _run_level(config, folder, comm, "strata_pack_resume.in",
-                               dict(pack_variables(config, folder / "loose.data", 1.0, folder), checkpoint=checkpoint))
-        except Exception as error:      # noqa: BLE001 (LAMMPS raises a bare Exception on a torn file)
-            if "restart" not in str(error).lower():
-                raise
-            continue
+    resumed = _from_newest_readable(_checkpoints(folder, comm), lambda checkpoint: _run_level(
+        config, folder, comm, "strata_pack_resume.in",
+        dict(pack_variables(config, folder / "loose.data", 1.0, folder), checkpoint=checkpoint)))
+    if resumed is not None:
+        checkpoint, level = resumed
         level["resumed_from"] = checkpoint.name
-        break
     else:
         if rank == 0:
             folder.mkdir(parents=True, exist_ok=True)
@@ -310,6 +305,18 @@ def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
 
 CHECKPOINTS = ("level.checkpoint.a", "level.checkpoint.b")
 CHECKPOINT_TIME = 0.02  # s of settling between two checkpoints of the level bed
+
+
+def _from_newest_readable(checkpoints: list[pathlib.Path], attempt):
+    """``(checkpoint, attempt(checkpoint))`` for the first of ``checkpoints`` that LAMMPS
+    reads (a kill while one was written tears it), or None when none does."""
+    for checkpoint in checkpoints:
+        try:
+            return checkpoint, attempt(checkpoint)
+        except Exception as error:      # noqa: BLE001 (LAMMPS raises a bare Exception on a torn file)
+            if "restart" not in str(error).lower():
+                raise
+    return None
 
 
 def _checkpoints(folder: pathlib.Path, comm=None, names=CHECKPOINTS) -> list[pathlib.Path]:
@@ -367,6 +374,7 @@ def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, f
 
 REST_CHECKPOINTS = ("rest.checkpoint.a", "rest.checkpoint.b")
 REST_RECORD = "rest.json"   # the step at which the rest ends at the latest, for a resumed rest
+HALT_EVERY = 1000           # steps between two checks of the rest's fix halt
 
 
 def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
@@ -386,30 +394,29 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
                      static_gamma=mean_disk_mass(config) / STATIC_RELAXATION, settle_speed=STATIC_SPEED,
                      checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)), out_restart=bed.at_rest)
     record = _load_record(folder / REST_RECORD)
-    lmp = library = None
-    for checkpoint in (_checkpoints(folder, comm, REST_CHECKPOINTS) if record else []):
-        lmp, library = open_bed(config, bed, log=folder / "rest.resume.log", comm=comm, setup=False)
+
+    def opened(log: str, deck: str, deck_variables: dict):
+        lmp, library = open_bed(config, bed, log=folder / log, comm=comm, setup=False)
         try:
-            run_deck(lmp, "strata_state.in", dict(variables, bed=checkpoint))
-            break
-        except Exception as error:      # noqa: BLE001 (LAMMPS raises a bare Exception on a torn file)
-            lmp.close()
-            lmp = None
-            if "restart" not in str(error).lower():
-                raise
-    if lmp is None:
-        lmp, library = open_bed(config, bed, log=folder / "rest.log", comm=comm, setup=False)
-        try:
-            run_deck(lmp, "strata_bond.in", dict(variables, bed=bed.restart, bonding="yes" if b.enabled else "no",
-                                                 gap_tolerance=b.gap_tolerance, **b.deck_variables()))
+            run_deck(lmp, deck, deck_variables)
         except Exception:
             lmp.close()
             raise
+        return lmp, library
+
+    resumed = record and _from_newest_readable(_checkpoints(folder, comm, REST_CHECKPOINTS), lambda checkpoint: opened(
+        "rest.resume.log", "strata_state.in", dict(variables, bed=checkpoint)))
+    if resumed:
+        lmp, library = resumed[1]
+    else:
+        lmp, library = opened("rest.log", "strata_bond.in", dict(
+            variables, bed=bed.restart, bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance,
+            **b.deck_variables()))
         record = dict(rest_end_step=int(lmp.extract_global("ntimestep")) + int(STATIC_TIME / bed.timestep))
         if rank == 0:
             write_json_atomic(folder / REST_RECORD, record)
     try:
-        run_deck(lmp, "strata_rest.in", variables)
+        run_deck(lmp, "strata_rest.in", dict(variables, halt_every=HALT_EVERY))
         _rest(lmp, record["rest_end_step"], variables["checkpoint_steps"], [folder / n for n in REST_CHECKPOINTS],
               STATIC_SPEED)
         run_deck(lmp, "strata_rest_end.in", variables)
