@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 
 from coupling.config.timestep import critical_timestep
-from coupling.strata.bed import build_bed, load_bed, open_bed
+from coupling.strata import bed as beds
+from coupling.strata.bed import BedNotAtRest, build_bed, load_bed, open_bed
 from coupling.config.strata import (BED_RECIPE, Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel,
                                     strata_from_toml)
 from coupling.lammps.measure import bed_weight, wall_reaction
@@ -31,6 +32,22 @@ def test_bed_reaches_target_porosity(small_bed):
     assert abs(small_bed.porosity - SMALL.particles.target_porosity) <= 0.02
     # The surface stays close to the box top: the expansion filled it at the target porosity.
     assert SMALL.domain.height - 2 * SMALL.particles.d_max < small_bed.surface <= SMALL.domain.height + 1e-9
+
+
+def test_the_level_bed_records_that_it_came_to_rest(small_bed):
+    record = json.loads((small_bed.folder.parent / f"level-{SMALL.level_key()}" / "level.json").read_text())
+    assert record["at_rest"] and record["rms_speed"] < beds.SETTLE_SPEED
+    assert record["settle_time"] < beds.MAX_SETTLE_TIME
+
+
+def test_a_level_bed_still_moving_at_the_settling_cap_is_reported(tmp_path, monkeypatch):
+    # A bed packed looser than its disks stand at compacts far beyond the cap (README,
+    # Performance: the paper window); the build goes on with it, and says so.
+    monkeypatch.setattr(beds, "MAX_SETTLE_TIME", 0.002)
+    with pytest.warns(BedNotAtRest, match=r"target_porosity = 0.2 may be looser than 3-5 mm disks"):
+        record = beds._pack_level(SMALL, tmp_path / "level")
+    assert not record["at_rest"] and record["rms_speed"] > beds.SETTLE_SPEED
+    assert json.loads((tmp_path / "level" / "level.json").read_text()) == record
 
 
 def test_bed_is_reused_from_its_key(small_bed):

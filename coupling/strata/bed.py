@@ -48,6 +48,7 @@ import json
 import math
 import pathlib
 import shutil
+import warnings
 from dataclasses import asdict, dataclass
 
 import lammps
@@ -296,7 +297,10 @@ def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
             scale = comm.bcast(scale, root=0)
         level = _run_level(config, folder, comm, "strata_pack.in",
                            pack_variables(config, folder / "loose.data", scale, folder))
+    level["at_rest"] = level["rms_speed"] < SETTLE_SPEED
     if rank == 0:
+        if not level["at_rest"]:
+            warnings.warn(still_consolidating(config, level), BedNotAtRest, stacklevel=2)
         write_json_atomic(folder / "level.json", level)
         for name in CHECKPOINTS:
             (folder / name).unlink(missing_ok=True)
@@ -334,9 +338,28 @@ def _run_level(config: StrataConfig, folder: pathlib.Path, comm, deck: str, vari
     try:
         load_plugin(lmp)
         run_deck(lmp, deck, variables)
-        return dict(atoms=int(lmp.get_natoms()), settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME))
+        return dict(atoms=int(lmp.get_natoms()), settle_time=lmp.get_thermo("time") - (EXPAND_TIME + RELAX_TIME),
+                    rms_speed=float(lmp.extract_variable("rms_speed")))
     finally:
         lmp.close()
+
+
+class BedNotAtRest(UserWarning):
+    """The level bed reached the settling cap still moving: it is taken as it is."""
+
+
+def still_consolidating(config: StrataConfig, level: dict) -> str:
+    """What a user is told when the level bed did not come to rest within :data:`MAX_SETTLE_TIME`.
+
+    Why the porosity is named: a bed packed looser than its disks can stand compacts under
+    its own weight, at a rate the local damping sets, for far longer than the cap (the paper's
+    0.25-2.5 mm disks at 0.2: README, Performance, "The paper window").
+    """
+    p = config.particles
+    return (f"the level bed is still consolidating after {level['settle_time']:.3g} s of settling "
+            f"(rms speed {level['rms_speed']:.2e} m/s; at rest is below {SETTLE_SPEED:.0e}): the bed goes on "
+            f"as it is. strata.particles.target_porosity = {p.target_porosity:g} may be looser than "
+            f"{p.d_min * 1e3:g}-{p.d_max * 1e3:g} mm disks stand at (level.json in the bed cache records it)")
 
 
 def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, folder: pathlib.Path,
