@@ -44,7 +44,6 @@ import math
 import pathlib
 from dataclasses import dataclass, field
 
-import lammps
 import numpy as np
 from scipy.spatial import cKDTree
 
@@ -57,24 +56,11 @@ from coupling.flow.water import GAMMA_W
 from coupling.geometry.grid import CellGrid
 from coupling.lammps.contacts import COUNT_NAMES
 from coupling.lammps.decks import deck_folder
-from coupling.lammps.plugin import load_plugin
+from coupling.lammps.restart import read_restart_disks
 from coupling.strata.bed import model_variables
 from structural.tomlio import toml_name
 
 ATOM_FIELDS = ("id", "x", "v", "omega", "radius", "rmass")
-
-
-def read_disks_from_restart(restart: pathlib.Path) -> dict[str, np.ndarray]:
-    """ids, positions, velocities, spins, radii and densities of a LAMMPS bed restart (serial)."""
-    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    try:
-        load_plugin(lmp)
-        lmp.command(f"read_restart {restart}")
-        n = lmp.extract_global("nlocal")
-        disks = {name: np.array(lmp.numpy.extract_atom(name)[:n]) for name in ATOM_FIELDS}
-    finally:
-        lmp.close()
-    return disks
 
 
 def write_liggghts_data(path: pathlib.Path, disks: dict[str, np.ndarray], box: tuple[float, ...]) -> None:
@@ -130,7 +116,7 @@ class LiggghtsEngine:
             disks = {name: saved[name] for name in ATOM_FIELDS}
             first_step, removed = int(saved["step"]), int(saved["removed"])
         else:
-            disks, first_step, removed = read_disks_from_restart(start_file), 0, 0
+            disks, first_step, removed = read_restart_disks(start_file, ATOM_FIELDS).fields, 0, 0
         return cls.from_disks(config, setup.grid, out, disks, first_step=first_step, removed_before=removed,
                               opened=opened, drag_every=drag_every, log_name="log.resume.liggghts" if resume else None,
                               floor=bed.floor)

@@ -27,10 +27,9 @@ import argparse
 import math
 from dataclasses import dataclass
 
-import lammps
 import numpy as np
 
-from coupling.lammps.plugin import load_plugin
+from coupling.lammps.restart import read_restart_disks
 
 
 @dataclass(frozen=True)
@@ -46,19 +45,11 @@ class DiskState:
 
 
 def read_restart(path: str) -> DiskState:
-    lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
-    try:
-        load_plugin(lmp)
-        lmp.command(f"read_restart {path}")
-        n = lmp.extract_global("nlocal")
-        ids = lmp.numpy.extract_atom("id")[:n]
-        order = np.argsort(ids)
-        return DiskState(step=int(lmp.extract_global("ntimestep")), timestep=float(lmp.extract_global("dt")),
-                         ids=ids[order].copy(), xy=lmp.numpy.extract_atom("x")[:n, :2][order].copy(),
-                         velocity=lmp.numpy.extract_atom("v")[:n, :2][order].copy(),
-                         radius=lmp.numpy.extract_atom("radius")[:n][order].copy())
-    finally:
-        lmp.close()
+    disks = read_restart_disks(path, ("id", "x", "v", "radius"))
+    f = disks.fields
+    order = np.argsort(f["id"])
+    return DiskState(step=disks.step, timestep=disks.timestep, ids=f["id"][order], xy=f["x"][order, :2],
+                     velocity=f["v"][order, :2], radius=f["radius"][order])
 
 
 def creep_report(first: DiskState, second: DiskState, band: float = 0.05) -> list[str]:
