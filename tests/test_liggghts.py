@@ -208,17 +208,33 @@ def test_engine_docstring_examples(name):
     assert result.attempted > 0 and result.failed == 0
 
 
-@needs_liggghts
-def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cache, tmp_path):
-    # The LIGGGHTS engine refreshes the drag every hundredth of an interval; in between, a
-    # disk carries the force of where it was. Measured on the tiny leak, three intervals
-    # after the opening: the held force is off by 6e-5 (RMS over disks, relative) after
-    # one refresh period, 6e-4 after ten, 0.26 after a whole interval. On the run's outcome
-    # (10 intervals, inrush mass): refresh every step 0.31 kg/m, every hundredth of an
-    # interval 0.23, once per interval 0.29, LAMMPS engine 0.59: the staleness is lost in
-    # the granular flow's scatter, the engines' differences are not.
+def _drag_gradient(grid, pressure, x, y, radius):
+    """Jacobian of :func:`seepage_force` in the disk's position, from the cell it lies in.
+
+    Within one cell of the bilinear pressure interpolant the force is affine in position
+    (fx depends on y alone, fy on x alone), so this first-order change is exact for a disk
+    that stays in its cell. Returns ``(dfx_dy, dfy_dx, cell)``, ``cell`` the (i, j) pair.
+    """
+    sx = (x - grid.x0) / grid.dx - 0.5
+    sy = (y - grid.y0) / grid.dy - 0.5
+    i = np.clip(np.floor(sx).astype(int), 0, grid.nx - 2)
+    j = np.clip(np.floor(sy).astype(int), 0, grid.ny - 2)
+    p = pressure
+    twist = (p[j + 1, i + 1] - p[j + 1, i]) - (p[j, i + 1] - p[j, i])
+    volume = np.pi * radius ** 2
+    return -volume * twist / (grid.dx * grid.dy), -volume * twist / (grid.dx * grid.dy), np.column_stack([i, j])
+
+
+def _refresh_period(tiny, bed_cache, tmp_path, drag_every=None):
+    """Three intervals of the tiny leak, then one drag refresh period of the default schedule.
+
+    Returns the relative mismatch between the drag the fix holds after that period and the
+    drag of the disks' new positions (0 when the refresh came on schedule), and the held
+    drag's staleness against its first-order prediction from each disk's displacement.
+    """
     from coupling.engines import open_engine
     from coupling.engines.darcy_numpy import seepage_force
+    from coupling.engines.lammps import inrush_every
     from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
     from coupling.strata.bed import build_bed
 
@@ -226,8 +242,17 @@ def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cac
     setup = flow_setup(tiny, bed.porosity)
     (tmp_path / "dumps").mkdir()
     engine = open_engine("liggghts", config=tiny, setup=setup, bed=bed, out=tmp_path, start_file=bed.at_rest,
-                         resume=False)
-    errors = {}
+                         resume=False, drag_every=drag_every)
+
+    def state():
+        # Rows in id order: LIGGGHTS sorts its atoms during a run.
+        atoms = engine.process.atoms("id", "x", "radius")
+        order = np.argsort(atoms["id"])
+        drag = np.column_stack([engine.process.fix_vector_atom("drag_x"), engine.process.fix_vector_atom("drag_y")])
+        return atoms["id"][order], atoms["x"][order, :2], atoms["radius"][order], drag[order]
+
+    def field(x, radius):
+        return np.column_stack(seepage_force(setup.grid, pressure, x[:, 0], x[:, 1], radius))
     try:
         engine.open_wall()
         for _ in range(3):
@@ -235,19 +260,57 @@ def test_drag_held_between_refreshes_stays_close_to_the_fresh_drag(tiny, bed_cac
             _, pressure = solve_flow(setup, conductivity, True, "direct")
             engine.set_pressure(pressure)
             engine.advance(tiny.steps_per_interval)
-        for steps in (engine.drag_every, tiny.steps_per_interval):
-            engine.set_pressure(pressure)
-            held = np.column_stack([engine.process.fix_vector_atom("drag_x"), engine.process.fix_vector_atom("drag_y")])
-            engine.process.commands([f"run {steps} pre no post no"])
-            atoms = engine.process.atoms("x", "radius")
-            fresh = np.column_stack(seepage_force(setup.grid, pressure, atoms["x"][:, 0], atoms["x"][:, 1],
-                                                  atoms["radius"]))
-            assert held.shape == fresh.shape, "no disk may leave during the measurement"
-            errors[steps] = np.linalg.norm(held - fresh) / np.linalg.norm(fresh)
+        engine.set_pressure(pressure)
+        ids, x0, radius, held = state()
+        handed_over = np.linalg.norm(held - field(x0, radius)) / np.linalg.norm(held)
+        engine.advance(inrush_every(tiny))  # one period of the default refresh schedule
+        ids_after, x1, radius_after, now = state()
+        # Disks that fell into the tunnel in the period are removed; compare the others.
+        kept = np.isin(ids, ids_after)
+        ids, x0, radius, held = ids[kept], x0[kept], radius[kept], held[kept]
+        assert np.array_equal(ids, ids_after), "disks appeared during the period"
+        fresh = field(x1, radius_after)
+        mismatch = np.linalg.norm(now - fresh) / np.linalg.norm(fresh)
+        dfx_dy, dfy_dx, cell = _drag_gradient(setup.grid, pressure, x0[:, 0], x0[:, 1], radius)
+        cell_after = _drag_gradient(setup.grid, pressure, x1[:, 0], x1[:, 1], radius)[2]
+        move = x1 - x0
+        predicted = np.column_stack([dfx_dy * move[:, 1], dfy_dx * move[:, 0]])
+        stayed = np.all(cell == cell_after, axis=1)
+        staleness = fresh - held
+        return {"handed_over": handed_over, "mismatch": mismatch, "moved": float(np.abs(move).max()),
+                "stayed": float(stayed.mean()),
+                "staleness": np.linalg.norm(staleness) / np.linalg.norm(fresh),
+                "staleness_in_cell": np.linalg.norm(staleness[stayed]) / np.linalg.norm(fresh),
+                "unexplained": np.linalg.norm((staleness - predicted)[stayed]) / np.linalg.norm(fresh)}
     finally:
         engine.close()
-    assert errors[engine.drag_every] < 1e-3
-    assert errors[tiny.steps_per_interval] > 10 * errors[engine.drag_every]
+
+
+@needs_liggghts
+def test_drag_held_between_refreshes_is_the_drag_of_the_last_refresh(tiny, bed_cache, tmp_path):
+    # Bound by what does not depend on where the granular flow goes (issue 28: on an AMD host
+    # the same period's staleness was 3.0e-3, on Intel 6e-5, the disks having moved more):
+    # - the force handed over with a pressure field is the field's at the disks' positions;
+    # - after one refresh period the fix holds the force of the disks' new positions;
+    # - in between, each disk carried its force from the last refresh: the staleness is the
+    #   field's change over the disk's own displacement (exact to first order within a cell).
+    result = _refresh_period(tiny, bed_cache, tmp_path)
+    assert result["moved"] > 1e-9, "the disks must move in the period, or nothing is checked"
+    assert result["handed_over"] < 1e-12
+    assert result["mismatch"] < 1e-12
+    assert result["unexplained"] < 1e-9 + 1e-6 * result["staleness_in_cell"]
+    assert result["stayed"] > 0.5
+
+
+@needs_liggghts
+def test_drag_refreshed_once_per_interval_fails_the_refresh_check(tiny, bed_cache, tmp_path):
+    # The check above must see a broken schedule: with the drag refreshed once per interval,
+    # after one period of the default schedule the fix still holds the old force.
+    result = _refresh_period(tiny, bed_cache, tmp_path, drag_every=tiny.steps_per_interval)
+    assert result["moved"] > 1e-9
+    assert result["mismatch"] > 1e3 * 1e-12
+    # ...and what it holds is off by exactly the staleness of the held force.
+    assert abs(result["mismatch"] - result["staleness"]) < 1e-9 + 1e-6 * result["staleness"]
 
 
 @needs_liggghts

@@ -278,7 +278,7 @@ class LiggghtsEngine:
         inside = np.hypot(x[:, 0] - ring.cx, x[:, 1] - ring.cy) < r_in
         if not inside.any():
             return
-        self.process.commands(["delete_atoms region tunnel_inside"])
+        self.process.commands(["delete_atoms region tunnel_inside compress no"])
         self.removed += int(inside.sum())
         self.needs_setup = True
         self._fetch()
