@@ -4,6 +4,7 @@ from __future__ import annotations
 import json
 import pathlib
 
+import numpy as np
 import pytest
 
 from coupling.output.series import read_time_series
@@ -51,3 +52,38 @@ def test_bad_sweep_fails_before_any_run(tmp_path, cases, message):
     sweep_file.write_text('base = "base.toml"\n' + '[[case]]\nname = "fine"\n' * bool(cases and "z" in cases) + cases)
     with pytest.raises(ValueError, match=message.replace("[", r"\[").replace("(", r"\(")):
         load_sweep(sweep_file)
+
+
+def test_a_stopped_case_continues_from_its_checkpoint(tmp_path, bed_cache, monkeypatch):
+    # A long sweep outlasts a sitting: its case stopped mid-run continues where it stopped,
+    # when it started with the same overrides; with other overrides it starts afresh.
+    import coupling.study.sweep as sweep_module
+    from coupling.leakage.run import run_leakage
+
+    base = _base(tmp_path)
+    base.write_text(base.read_text().replace("duration_s = 0.03", "duration_s = 0.06")
+                    .replace("checkpoint_every = ", "checkpoint_every = 2\n#"))
+    sweep_file = tmp_path / "sweep.toml"
+    sweep_file.write_text('base = "base.toml"\n[[case]]\nname = "soil_A"\nset = { "coupling.soil" = "A" }\n')
+    sweep = load_sweep(sweep_file)
+    calls, real_study = [], sweep_module.run_study
+
+    def stopped_once(config, out, **options):
+        calls.append(options["resume"])
+        if len(calls) == 1:
+            run_leakage(config.run, out, cache=options["cache"], progress=False, stop_after=2)
+            raise sweep_module.RunStopped("stopped for the test")
+        return real_study(config, out, **options)
+
+    monkeypatch.setattr(sweep_module, "run_study", stopped_once)
+    run_sweep(sweep, tmp_path / "out", cache=bed_cache, progress=False)
+    assert json.loads((tmp_path / "out" / "sweep.json").read_text())["failed"][0]["name"] == "soil_A"
+    rows = run_sweep(sweep, tmp_path / "out", cache=bed_cache, progress=False)
+    assert calls == [False, True]
+    assert [r["name"] for r in rows] == ["soil_A"]
+    series = read_time_series(tmp_path / "out" / "soil_A" / "series.h5")
+    assert series.rows == 7
+    assert np.allclose(np.diff(series["time_s"]), series["time_s"][1], rtol=1e-9)  # no interval run twice
+    # Other overrides: the stopped folder is not continued.
+    sweep_file.write_text('base = "base.toml"\n[[case]]\nname = "soil_A"\nset = { "coupling.soil" = "D" }\n')
+    assert not sweep_module._started_with(tmp_path / "out" / "soil_A", load_sweep(sweep_file).cases[0])

@@ -27,7 +27,7 @@ from coupling.output.record import end_session, json_document, read_record, star
 #: What a run writes in its folder, deleted by ``--force`` (names and glob patterns).
 RUN_OUTPUTS = ("series.h5", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
                ".checkpoint.*", "snapshots", "dumps", "vtk", "ring", "figures", "summary.json", "report.md",
-               "log*.lammps", "run.json", "config.toml")
+               "log*.lammps", "run.json", "config.toml", "case.json")
 #: Any of these means the folder holds a run.
 RUN_MARKERS = ("run.json", "series.h5", "checkpoint.json")
 

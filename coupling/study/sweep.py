@@ -15,7 +15,9 @@ case fails at once. Cases run one after another into ``DIR/<name>/`` and share o
 consolidated packing. ``DIR/sweep.json`` holds each finished case's headline numbers
 (``cases``) and each failed case's reason (``failed``); ``DIR/sweep.png|svg`` compares the
 finished ones. Running the sweep again skips the cases that finished with the same
-overrides and reruns the others; ``--case NAME`` runs only the cases named.
+overrides; a case that was stopped (a signal, a full disk, a sitting's end) continues from
+its last checkpoint when its overrides are the ones it started with (``DIR/<name>/case.json``),
+and starts afresh otherwise; ``--case NAME`` runs only the cases named.
 
 Examples
 --------
@@ -136,6 +138,18 @@ def finished(case: SweepCase, out: pathlib.Path, previous: dict) -> bool:
         out / case.name / "summary.json").is_file()
 
 
+def _started_with(folder: pathlib.Path, case: SweepCase) -> bool:
+    """Whether ``folder`` holds a stopped run of ``case`` begun with the same overrides."""
+    try:
+        record = json.loads((folder / CASE_FILE).read_text())
+    except (OSError, ValueError, UnicodeDecodeError):
+        return False
+    return isinstance(record, dict) and record.get("set") == json.loads(json.dumps(case.overrides))
+
+
+CASE_FILE = "case.json"
+
+
 def run_sweep(sweep: Sweep, out: pathlib.Path, *, cache: pathlib.Path | None = None, comm=None,
               progress: bool = True, only: list[str] | None = None) -> list[dict] | None:
     """Run the cases (collective under MPI); rank 0 returns the rows of ``sweep.json``.
@@ -175,12 +189,21 @@ def run_sweep(sweep: Sweep, out: pathlib.Path, *, cache: pathlib.Path | None = N
             continue
         done.pop(case.name, None)
         folder = out / case.name
-        if rank == 0 and folder.is_dir():
-            clear_outputs(folder)  # a case run before with other overrides, or stopped
+        resume = _started_with(folder, case) if rank == 0 else None
+        if comm is not None:
+            resume = comm.bcast(resume, root=0)
+        if rank == 0:
+            if folder.is_dir() and not resume:
+                clear_outputs(folder)  # a case run before with other overrides
+            folder.mkdir(parents=True, exist_ok=True)
+            write_json_atomic(folder / CASE_FILE, {"name": case.name, "set": case.overrides})
+            if progress and resume:
+                print(f"sweep: {case.name} stopped before: continuing from its last checkpoint")
         if comm is not None:
             comm.Barrier()
         try:
-            result = run_study(case.config, folder, cache=cache or out / "beds", comm=comm, progress=progress)
+            result = run_study(case.config, folder, cache=cache or out / "beds", comm=comm, resume=resume,
+                               progress=progress)
         except (RunStopped, ValueError) as error:
             failed[case.name] = {"name": case.name, "set": case.overrides, "folder": case.name,
                                  "error": f"{type(error).__name__}: {error}"}
