@@ -87,3 +87,20 @@ def test_a_stopped_case_continues_from_its_checkpoint(tmp_path, bed_cache, monke
     # Other overrides: the stopped folder is not continued.
     sweep_file.write_text('base = "base.toml"\n[[case]]\nname = "soil_A"\nset = { "coupling.soil" = "D" }\n')
     assert not sweep_module._started_with(tmp_path / "out" / "soil_A", load_sweep(sweep_file).cases[0])
+
+
+def test_a_case_can_leave_out_a_key_of_the_base(tmp_path):
+    # Bond strengths as stresses are refused beside the base's strengths as forces: the case
+    # leaves those out.
+    base = _base(tmp_path)
+    base.write_text(base.read_text().replace("[strata.bonds]\n", "[strata.bonds]\ntensile_strength_N = 14\n"
+                                             "shear_strength_N = 14\n"))
+    sweep_file = tmp_path / "sweep.toml"
+    sweep_file.write_text('base = "base.toml"\n[[case]]\nname = "pa"\n'
+                          'unset = ["strata.bonds.tensile_strength_N", "strata.bonds.shear_strength_N"]\n'
+                          'set = { "strata.bonds.tensile_strength_Pa" = 36.0, "strata.bonds.shear_strength_Pa" = 36.0 }\n')
+    bonds = load_sweep(sweep_file).cases[0].config.run.strata.bonds
+    assert bonds.tensile_stress == 36.0
+    sweep_file.write_text('base = "base.toml"\n[[case]]\nname = "pa"\nunset = ["strata.bonds.tensile_strength_Pa"]\n')
+    with pytest.raises(ValueError, match="case 'pa': unset 'strata.bonds.tensile_strength_Pa': the base config does not set it"):
+        load_sweep(sweep_file)

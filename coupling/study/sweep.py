@@ -9,6 +9,11 @@ TOML keys written as dotted paths (the keys and units of the study config)::
     name = "soil_A"
     set = { "coupling.soil" = "A", "strata.bonds.tensile_strength_N" = 4.0 }
 
+    [[case]]
+    name = "bonds_as_stresses"                # a key of the base left out, back to its default
+    unset = ["strata.bonds.tensile_strength_N", "strata.bonds.shear_strength_N"]
+    set = { "strata.bonds.tensile_strength_Pa" = 36.0, "strata.bonds.shear_strength_Pa" = 36.0 }
+
 Every case's config is built and checked before the first case runs, so a typo in the last
 case fails at once. Cases run one after another into ``DIR/<name>/`` and share one bed cache
 (``DIR/beds``): cases that differ only in the water, the opening or the bonds reuse the
@@ -49,6 +54,7 @@ class SweepCase:
     name: str
     overrides: dict
     config: StudyConfig
+    unset: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -57,9 +63,18 @@ class Sweep:
     cases: tuple[SweepCase, ...]
 
 
-def overridden(document: dict, overrides: dict) -> dict:
-    """A copy of ``document`` with the dotted keys of ``overrides`` set."""
+def overridden(document: dict, overrides: dict, unset: tuple[str, ...] = ()) -> dict:
+    """A copy of ``document`` with the dotted keys of ``unset`` left out (back to their
+    defaults) and those of ``overrides`` set."""
     result = copy.deepcopy(document)
+    for dotted in unset:
+        *path, key = dotted.split(".")
+        table = result
+        for part in path:
+            table = table.get(part, {}) if isinstance(table, dict) else {}
+        if not isinstance(table, dict) or key not in table:
+            raise ValueError(f"unset {dotted!r}: the base config does not set it")
+        del table[key]
     for dotted, value in overrides.items():
         *path, key = dotted.split(".")
         table = result
@@ -85,19 +100,21 @@ def load_sweep(path: pathlib.Path) -> Sweep:
     base_document = read_toml_file(base, f"{path}: base config")
     cases, names = [], set()
     for k, case in enumerate(document.get("case", [])):
-        name, overrides = case.get("name"), case.get("set", {})
+        name, overrides, unset = case.get("name"), case.get("set", {}), case.get("unset", [])
         if not isinstance(name, str) or not _NAME.match(name) or name in names or name == "beds":
             raise ValueError(f"{path}: case {k + 1}: name must be a unique folder name (letters, digits, _ . -), "
                              f"got {name!r}")
-        extra = set(case) - {"name", "set"}
-        if extra or not isinstance(overrides, dict):
-            raise ValueError(f"{path}: case {name!r}: a case has 'name' and a 'set' table of dotted keys")
+        extra = set(case) - {"name", "set", "unset"}
+        if extra or not isinstance(overrides, dict) or not (
+                isinstance(unset, list) and all(isinstance(key, str) for key in unset)):
+            raise ValueError(f"{path}: case {name!r}: a case has 'name', a 'set' table of dotted keys and "
+                             "optionally 'unset', a list of dotted keys")
         names.add(name)
         try:
-            config = study_config_from_toml(overridden(base_document, overrides), base=base.parent)
+            config = study_config_from_toml(overridden(base_document, overrides, tuple(unset)), base=base.parent)
         except (ValueError, FileNotFoundError) as error:
             raise ValueError(f"{path}: case {name!r}: {error}") from None
-        cases.append(SweepCase(name, dict(overrides), config))
+        cases.append(SweepCase(name, dict(overrides), config, tuple(unset)))
     if not cases:
         raise ValueError(f"{path}: no [[case]] tables")
     return Sweep(path, tuple(cases))
@@ -109,7 +126,7 @@ def case_row(case: SweepCase, result) -> dict:
     moments = summary["key_moments"]
     convergence = [m["convergence_prototype_mm"] for m in moments if "convergence_prototype_mm" in m]
     ring = summary["ring"] or {}
-    return {"name": case.name, "set": case.overrides, "folder": case.name,
+    return {"name": case.name, "set": case.overrides, "unset": list(case.unset), "folder": case.name,
             "inrush_final_kg_per_m": summary["inrush"]["final_mass_kg_per_m"],
             "impacts_kpa": summary["impacts_kpa"],
             "moments_found": len(moments),
@@ -134,7 +151,7 @@ def _previous(out: pathlib.Path) -> tuple[dict, dict]:
 def finished(case: SweepCase, out: pathlib.Path, previous: dict) -> bool:
     """Whether ``case`` already ran to the end into ``out/<name>`` with the same overrides."""
     row = previous.get(case.name)
-    return row is not None and row.get("set") == json.loads(json.dumps(case.overrides)) and (
+    return row is not None and _same_case(row, case) and (
         out / case.name / "summary.json").is_file()
 
 
@@ -144,7 +161,12 @@ def _started_with(folder: pathlib.Path, case: SweepCase) -> bool:
         record = json.loads((folder / CASE_FILE).read_text())
     except (OSError, ValueError, UnicodeDecodeError):
         return False
-    return isinstance(record, dict) and record.get("set") == json.loads(json.dumps(case.overrides))
+    return isinstance(record, dict) and _same_case(record, case)
+
+
+def _same_case(record: dict, case: SweepCase) -> bool:
+    return (record.get("set") == json.loads(json.dumps(case.overrides))
+            and record.get("unset", []) == list(case.unset))
 
 
 CASE_FILE = "case.json"
@@ -196,7 +218,8 @@ def run_sweep(sweep: Sweep, out: pathlib.Path, *, cache: pathlib.Path | None = N
             if folder.is_dir() and not resume:
                 clear_outputs(folder)  # a case run before with other overrides
             folder.mkdir(parents=True, exist_ok=True)
-            write_json_atomic(folder / CASE_FILE, {"name": case.name, "set": case.overrides})
+            write_json_atomic(folder / CASE_FILE, {"name": case.name, "set": case.overrides,
+                                                   "unset": list(case.unset)})
             if progress and resume:
                 print(f"sweep: {case.name} stopped before: continuing from its last checkpoint")
         if comm is not None:
