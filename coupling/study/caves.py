@@ -1,0 +1,101 @@
+"""How high a cave reaches, and whether its soil falls as blocks or as grains.
+
+* **Cave height**: the void cells of a snapshot's porosity field (area porosity above
+  ``VOID_POROSITY``) connected to the opening, their top above the tunnel's crown (m).
+* **Falling soil**: between two dumps, the disks that dropped by more than ``drop`` (default
+  the smallest diameter) or fell into the tunnel. Of those, the bonded contacts of the first
+  dump's snapshot give clusters: the mass of the largest cluster (kg per metre of tunnel) and
+  the share of the falling disks bonded to another falling disk. A block that falls keeps its
+  bonds; grain rain has none.
+
+Examples
+--------
+Four falling disks, three of them bonded in a chain, one loose:
+
+>>> falling = falling_clusters(np.array([1, 2, 3, 4, 5]), np.array([True, True, True, True, False]),
+...                            np.full(5, 0.01), 2700.0, np.array([1, 2, 4]), np.array([2, 3, 5]))
+>>> falling.disks, round(falling.bonded_share, 2), round(falling.largest_cluster_kg_per_m / (2700 * np.pi * 1e-4), 3)
+(4, 0.75, 3.0)
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage
+from scipy.sparse import coo_matrix
+from scipy.sparse.csgraph import connected_components
+
+VOID_POROSITY = 0.5
+
+
+def cave_height(porosity: np.ndarray, grid, tunnel, opening_deg: tuple[float, float]) -> float:
+    """Top of the void connected to the opening above the crown (m; 0 when there is none).
+
+    ``porosity`` is the snapshot's area porosity on ``grid`` (NaN where no soil is sampled,
+    inside the tunnel).
+    """
+    x, y = grid.centres()
+    void = np.nan_to_num(np.asarray(porosity, dtype=float), nan=0.0) > VOID_POROSITY
+    start, end = opening_deg
+    span = (end - start) % 360.0
+    angle = np.radians(start + np.linspace(0.0, span, 16))
+    reach = tunnel.radius + 0.75 * max(grid.dx, grid.dy)
+    seeds = np.zeros_like(void)
+    for a in angle:
+        sx, sy = tunnel.cx + reach * np.sin(a), tunnel.cy + reach * np.cos(a)
+        i = int(np.clip((sx - grid.x0) // grid.dx, 0, grid.nx - 1))
+        j = int(np.clip((sy - grid.y0) // grid.dy, 0, grid.ny - 1))
+        seeds[j, i] = True
+    labels, _ = ndimage.label(void)
+    connected = np.isin(labels, np.unique(labels[seeds & void]))
+    if not connected.any():
+        return 0.0
+    top = float((y[connected] + 0.5 * grid.dy).max())
+    return max(0.0, top - (tunnel.cy + tunnel.radius))
+
+
+@dataclass(frozen=True)
+class FallingSoil:
+    disks: int                      #: disks that fell between the two dumps
+    bonded_share: float             #: of those, bonded to another falling disk
+    largest_cluster_kg_per_m: float #: the heaviest bonded cluster of falling disks
+    falling_kg_per_m: float         #: all the falling disks
+
+
+def falling_clusters(ids, falling, radius, density: float, bond_i, bond_j) -> FallingSoil:
+    """Clusters of falling disks ``ids[falling]`` joined by the bonded pairs ``(bond_i, bond_j)``."""
+    ids = np.asarray(ids)
+    falling = np.asarray(falling, dtype=bool)
+    mass = density * np.pi * np.asarray(radius, dtype=float) ** 2
+    index = {int(k): n for n, k in enumerate(ids[falling])}
+    count = len(index)
+    if count == 0:
+        return FallingSoil(0, 0.0, 0.0, 0.0)
+    pairs = [(index[int(a)], index[int(b)]) for a, b in zip(bond_i, bond_j) if int(a) in index and int(b) in index]
+    rows = np.array([p[0] for p in pairs], dtype=int)
+    cols = np.array([p[1] for p in pairs], dtype=int)
+    graph = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(count, count))
+    _, label = connected_components(graph, directed=False)
+    fallen_mass = mass[falling]
+    cluster_mass = np.bincount(label, weights=fallen_mass)
+    bonded = np.zeros(count, dtype=bool)
+    bonded[rows] = True
+    bonded[cols] = True
+    return FallingSoil(disks=count, bonded_share=float(bonded.mean()),
+                       largest_cluster_kg_per_m=float(cluster_mass.max()),
+                       falling_kg_per_m=float(fallen_mass.sum()))
+
+
+def falling_between(first, second, contacts, density: float, drop: float) -> FallingSoil:
+    """The soil that fell from dump ``first`` to dump ``second`` (DiskFrames, ids sorted);
+    ``contacts`` is the ContactNetwork of ``first``'s snapshot."""
+    where = np.searchsorted(second.ids, first.ids)
+    where = np.clip(where, 0, max(0, second.ids.size - 1))
+    kept = second.ids.size > 0
+    present = (second.ids[where] == first.ids) if kept else np.zeros(first.ids.size, dtype=bool)
+    dropped = np.zeros(first.ids.size, dtype=bool)
+    dropped[present] = (first.y[present] - second.y[where[present]]) > drop
+    falling = dropped | ~present
+    bonded = np.asarray(contacts.bonded, dtype=bool)
+    return falling_clusters(first.ids, falling, first.radius, density, contacts.i[bonded], contacts.j[bonded])

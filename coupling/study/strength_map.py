@@ -1,0 +1,299 @@
+"""The soil-strength map: what each bond strength of a ``cavein sweep`` did to the strata.
+
+``python -m coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
+sweep folder ``DIR`` and writes ``DIR/strength_map.json`` and ``DIR/strength_map.md``, one row
+a case: bonds broken, inrush at 0.5, 1 and 2 s, the crown load's arch cycles and the cave's
+height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
+largest single crown sector) with each impact's duration and impulse from the sampled loads,
+how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
+passed 1 mm, the 240 and 60-120 deg loads against their first interval, the ring, and the
+face number (:mod:`coupling.study.strength_numbers`). Units: s, kPa, kg/m, m, N.
+
+The regime of a case is read by rules stated here, not fitted:
+
+* ``face stands``: the inrush grew by less than ``STANDING_GROWTH`` of its total over the last
+  ``STANDING_WINDOW_S`` and the cave (if any) is lower than the opening's chord;
+* ``blocks``: otherwise, if the soil falling at the impacts is mostly still bonded (the heaviest
+  bonded cluster at least ``BLOCK_DISKS`` mean disks, or half the falling disks bonded);
+* ``grain rain``: otherwise.
+"""
+from __future__ import annotations
+
+import json
+import math
+import pathlib
+import sys
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+from scipy.signal import find_peaks
+
+from coupling.leakage.moments import CROWN_SECTORS_DEG, crown_pressure_kpa
+from coupling.output.atomic import write_json_atomic
+from coupling.output.series import read_time_series
+from coupling.report.run_data import RunData
+from coupling.study.caves import cave_height, falling_between
+from coupling.study.impacts import impact_event
+
+STANDING_WINDOW_S = 0.5
+STANDING_GROWTH = 0.05
+BLOCK_DISKS = 20
+LAYER_PASS_M = 1e-3
+INRUSH_TIMES_S = (0.5, 1.0, 2.0)
+
+
+@dataclass(frozen=True)
+class Impact:
+    time_s: float
+    crown_mean_peak_kpa: float
+    crown_mean_duration_s: float
+    crown_mean_impulse_kpa_s: float
+    sector_deg: float
+    sector_peak_kpa: float
+    sector_duration_s: float
+    sector_impulse_kpa_s: float
+    falling_disks: int | None = None
+    falling_bonded_share: float | None = None
+    largest_falling_cluster_kg_per_m: float | None = None
+
+
+@dataclass
+class CaseOutcome:
+    name: str
+    bond: str
+    end_time_s: float
+    bonds_broken_at_rest: int
+    bonds_broken_end: int
+    bonds_total: int
+    inrush_kg_per_m: dict
+    arch_cycles: list
+    cave_height_max_m: float
+    impacts: list
+    impacts_grow: bool | None
+    layer_passes_1mm_s: dict
+    load_240_ratio: float | None
+    load_60_120_ratio: float | None
+    ring: dict | None
+    face_number: float | None
+    regime: str
+    notes: list = field(default_factory=list)
+
+
+def _bond_label(config: dict) -> str:
+    bonds = config["strata"].get("bonds", {})
+    if "tensile_strength_Pa" in bonds:
+        return f"{bonds['tensile_strength_Pa']:g} Pa"
+    return f"{bonds.get('tensile_strength_N', 36):g} N"
+
+
+def _at(time_s: np.ndarray, values: np.ndarray, t: float) -> float | None:
+    return float(np.interp(t, time_s, values)) if time_s[-1] >= t - 1e-9 else None
+
+
+def _ratio(last: float, first: float) -> float | None:
+    return float(last / first) if first > 0 else None
+
+
+def _first_pass(time_s: np.ndarray, settlement: np.ndarray, limit: float) -> float | None:
+    over = np.flatnonzero(settlement > limit)
+    return float(time_s[over[0]]) if over.size else None
+
+
+def arch_cycles(time_s, crown_mean_kpa, threshold_kpa: float, smoothing_rows: int = 5) -> list[dict]:
+    """Peaks of the smoothed crown load (an arch carrying the soil above a cave) each followed by
+    the lowest load before the next peak (the arch failed): ``[{formed_s, failed_s, ...}]``."""
+    crown = np.asarray(crown_mean_kpa, dtype=float)
+    width = max(1, smoothing_rows) | 1
+    smooth = np.convolve(np.pad(crown, width // 2, mode="edge"), np.ones(width) / width, mode="valid")
+    peaks, _ = find_peaks(smooth, prominence=threshold_kpa)
+    cycles = []
+    for k, peak in enumerate(peaks):
+        end = peaks[k + 1] if k + 1 < len(peaks) else smooth.size
+        low = peak + int(np.argmin(smooth[peak:end]))
+        if smooth[peak] - smooth[low] >= threshold_kpa:
+            cycles.append({"formed_s": float(time_s[peak]), "formed_kpa": float(smooth[peak]),
+                           "failed_s": float(time_s[low]), "failed_kpa": float(smooth[low])})
+    return cycles
+
+
+def _sector_columns() -> list[int]:
+    return [int(round(deg / 30.0)) % 12 for deg in CROWN_SECTORS_DEG]
+
+
+def _impacts(run: RunData, summary: dict, folder: pathlib.Path, density: float, drop: float) -> list[Impact]:
+    path = folder / "sector_samples.h5"
+    samples = read_time_series(path) if path.is_file() else None
+    columns = _sector_columns()
+    found = []
+    for moment in summary.get("key_moments", []):
+        if moment["kind"] != "impact":
+            continue
+        t = float(moment["time_s"])
+        if samples is not None and samples.rows > 3 and samples["sample_time_s"][0] < t <= samples["sample_time_s"][-1] + 1e-9:
+            time = samples["sample_time_s"]
+            loads = samples["sector_pressure_samples_kpa"]
+            window = float(np.median(np.diff(run.time_s)))  # one coupling interval: the maximum's row
+            # The row at t closes the interval (t - interval, t]: the impact lies in it.
+            centre = t - 0.5 * window
+            mean_event = impact_event(time, loads[:, columns].mean(axis=1), centre, window_s=0.5 * window)
+            sector_events = [impact_event(time, loads[:, c], centre, window_s=0.5 * window) for c in columns]
+            best = int(np.argmax([e.peak_kpa for e in sector_events]))
+            sector = sector_events[best]
+            impact = dict(time_s=t, crown_mean_peak_kpa=mean_event.peak_kpa,
+                          crown_mean_duration_s=mean_event.duration_s,
+                          crown_mean_impulse_kpa_s=mean_event.impulse_kpa_s,
+                          sector_deg=CROWN_SECTORS_DEG[best], sector_peak_kpa=sector.peak_kpa,
+                          sector_duration_s=sector.duration_s, sector_impulse_kpa_s=sector.impulse_kpa_s)
+        else:
+            row = int(np.argmin(np.abs(run.time_s - t)))
+            maxima = run.series["sector_pressure_max_kpa"][row, columns]
+            best = int(np.argmax(maxima))
+            impact = dict(time_s=t, crown_mean_peak_kpa=float(moment["crown_pressure_kpa"]),
+                          crown_mean_duration_s=math.nan, crown_mean_impulse_kpa_s=math.nan,
+                          sector_deg=CROWN_SECTORS_DEG[best], sector_peak_kpa=float(maxima[best]),
+                          sector_duration_s=math.nan, sector_impulse_kpa_s=math.nan)
+        impact.update(_falling_at(run, t, density, drop))
+        found.append(Impact(**impact))
+    return found
+
+
+def _falling_at(run: RunData, t: float, density: float, drop: float) -> dict:
+    """The soil that fell over the dump period that ends at or after ``t``."""
+    times = [time for time, _ in run.dumps]
+    later = [k for k, time in enumerate(times) if time >= t - 1e-9]
+    if not later or later[0] == 0 or not run.snapshots:
+        return {}
+    first, second = run.nearest_dump(times[later[0] - 1]), run.nearest_dump(times[later[0]])
+    contacts = run.nearest_snapshot(first.time_s).contacts
+    soil = falling_between(first, second, contacts, density, drop)
+    return dict(falling_disks=soil.disks, falling_bonded_share=soil.bonded_share,
+                largest_falling_cluster_kg_per_m=soil.largest_cluster_kg_per_m)
+
+
+def measure_case(folder: pathlib.Path, name: str | None = None, face_number: float | None = None) -> CaseOutcome:
+    """The map's row for the run in ``folder``."""
+    folder = pathlib.Path(folder)
+    run = RunData.open(folder)
+    series = run.series
+    config = json.loads(series.metadata["config"])
+    summary_path = folder / "summary.json"
+    summary = json.loads(summary_path.read_text()) if summary_path.is_file() else {"key_moments": []}
+    notes = [] if summary_path.is_file() else ["no summary.json (stopped run): no moments or ring"]
+    time = series["time_s"]
+    strata = run.strata
+    mean_loads = series["sector_pressure_mean_kpa"]
+    crown = crown_pressure_kpa(mean_loads)
+    noise = float(np.median(np.abs(np.diff(crown)))) * 1.4826 / math.sqrt(2) if crown.size > 2 else 0.0
+    cycles = arch_cycles(time, crown, max(4 * noise, 0.05 * abs(float(crown[0]))))
+    heights = []
+    for t, path in run.snapshots:
+        snapshot = run.nearest_snapshot(t)
+        heights.append(cave_height(snapshot.fields["porosity"], snapshot.grid, strata.tunnel_geometry, strata.opening_deg))
+    d_mean = 0.5 * (strata.particles.d_min + strata.particles.d_max)
+    impacts = _impacts(run, summary, folder, strata.particles.density, strata.particles.d_min)
+    peaks = [i.crown_mean_peak_kpa for i in impacts]
+    grows = bool(np.all(np.diff(peaks) > 0)) if len(peaks) >= 2 else None
+    layers = {f"{h:.3f}": _first_pass(time, series["layer_settlement_m"][:, k], LAYER_PASS_M)
+              for k, h in enumerate(run.layer_heights_m)}
+    first = 1 if series.rows > 1 else 0
+    column = {deg: int(deg // 30) for deg in (60, 90, 120, 240)}
+    side = [column[60], column[90], column[120]]
+    ratio_240 = _ratio(mean_loads[-1, column[240]], mean_loads[first, column[240]])
+    ratio_side = _ratio(mean_loads[-1, side].mean(), mean_loads[first, side].mean())
+    inrush = series["inrush_mass_kg_per_m"]
+    ring = summary.get("ring")
+    if ring is not None:
+        ring = {"collapse_moment": ring.get("collapse_moment"), "collapse_reason": ring.get("collapse_reason"),
+                "hinges_in_order": ring.get("hinges_in_order"),
+                "convergence_prototype_mm": {str(m["number"]): m.get("convergence_prototype_mm")
+                                             for m in summary["key_moments"]}}
+    outcome = CaseOutcome(
+        name=name or folder.name, bond=_bond_label(config), end_time_s=float(time[-1]),
+        bonds_broken_at_rest=int(series["bonds_broken"][0]), bonds_broken_end=int(series["bonds_broken"][-1]),
+        bonds_total=int(series["bonds_broken"][0] + series["bonds_intact"][0]),
+        inrush_kg_per_m={f"{t:g}": _at(time, inrush, t) for t in INRUSH_TIMES_S},
+        arch_cycles=cycles, cave_height_max_m=float(max(heights, default=0.0)),
+        impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
+        load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
+        regime=regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean), notes=notes)
+    return outcome
+
+
+def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
+    """``face stands``, ``blocks`` or ``grain rain``, by the rules of the module's docstring."""
+    start, end = strata.opening_deg
+    chord = 2 * strata.tunnel_geometry.radius * math.sin(math.radians((end - start) % 360.0) / 2)
+    recent = np.asarray(time_s) >= time_s[-1] - STANDING_WINDOW_S
+    growth = float(inrush[-1] - inrush[recent][0])
+    if growth <= STANDING_GROWTH * max(float(inrush[-1]), 1e-12) and cave_height_m < chord:
+        return "face stands"
+    disk = strata.particles.density * math.pi * mean_diameter ** 2 / 4
+    measured = [i for i in impacts if i.falling_disks]
+    if measured and any(i.largest_falling_cluster_kg_per_m >= BLOCK_DISKS * disk or i.falling_bonded_share >= 0.5
+                        for i in measured):
+        return "blocks"
+    return "grain rain"
+
+
+def _cell(value, digits: int = 3) -> str:
+    if value is None or (isinstance(value, float) and not math.isfinite(value)):
+        return "-"
+    return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
+
+
+def markdown_table(rows: list[CaseOutcome]) -> str:
+    head = ("| case | bond | end (s) | face no. | broken at rest / end (of) | inrush 0.5/1/2 s (kg/m) | arch cycles | "
+            "cave (mm) | impacts: crown mean peak / largest sector (kPa), duration (ms), impulse (Pa s), bonded share | "
+            "layers pass 1 mm (s) | 240 / 60-120 deg vs first | ring collapse | regime |")
+    lines = [head, "|" + "---|" * (head.count("|") - 1)]
+    for r in rows:
+        impacts = "; ".join(
+            f"{_cell(i['crown_mean_peak_kpa'])} / {_cell(i['sector_peak_kpa'])} @{i['sector_deg']:g}, "
+            f"{_cell(1e3 * i['sector_duration_s'] if i['sector_duration_s'] == i['sector_duration_s'] else None, 2)} ms, "
+            f"{_cell(1e3 * i['sector_impulse_kpa_s'] if i['sector_impulse_kpa_s'] == i['sector_impulse_kpa_s'] else None)} Pa s, "
+            f"{_cell(i.get('falling_bonded_share'), 2)}" for i in r.impacts) or "-"
+        layers = ", ".join(_cell(v) for v in r.layer_passes_1mm_s.values())
+        ring = r.ring.get("collapse_moment") if r.ring else None
+        lines.append(f"| {r.name} | {r.bond} | {r.end_time_s:.2f} | {_cell(r.face_number)} | "
+                     f"{r.bonds_broken_at_rest} / {r.bonds_broken_end} ({r.bonds_total}) | "
+                     f"{' / '.join(_cell(v) for v in r.inrush_kg_per_m.values())} | {len(r.arch_cycles)} | "
+                     f"{1e3 * r.cave_height_max_m:.0f} | {impacts} | {layers} | "
+                     f"{_cell(r.load_240_ratio)} / {_cell(r.load_60_120_ratio)} | {_cell(ring)} | {r.regime} |")
+    return "\n".join(lines) + "\n"
+
+
+def case_face_number(folder: pathlib.Path) -> float | None:
+    """The face number of the run in ``folder`` (None for bond strengths given as stresses)."""
+    from coupling.config.run import load_run_config
+    from coupling.study.strength_numbers import face_number, face_seepage
+
+    config = load_run_config(pathlib.Path(folder) / "config.toml")
+    bonds = config.strata.bonds
+    if bonds.tensile_stress is not None or not bonds.enabled:
+        return None
+    return face_number(min(bonds.tensile_strength, bonds.shear_strength), face_seepage(config))
+
+
+def measure_sweep(out: pathlib.Path) -> list[CaseOutcome]:
+    """Every case folder of the sweep folder ``out`` that holds a series, by bond strength."""
+    rows = []
+    for folder in sorted(p for p in pathlib.Path(out).iterdir() if (p / "series.h5").is_file()):
+        rows.append(measure_case(folder, face_number=case_face_number(folder)))
+    return sorted(rows, key=lambda r: (r.face_number is not None, r.face_number or 0.0))
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m coupling.study.strength_map SWEEP_DIR", file=sys.stderr)
+        return 2
+    out = pathlib.Path(argv[0])
+    rows = measure_sweep(out)
+    write_json_atomic(out / "strength_map.json", {"cases": [asdict(r) for r in rows]})
+    (out / "strength_map.md").write_text(markdown_table(rows))
+    print(markdown_table(rows))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

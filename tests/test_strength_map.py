@@ -1,0 +1,97 @@
+"""The strength map's measures on states whose answer is known: pulses, caves, clusters, cycles."""
+from __future__ import annotations
+
+import math
+import types
+
+import numpy as np
+import pytest
+
+from coupling.geometry.grid import CellGrid
+from coupling.study.caves import cave_height, falling_clusters
+from coupling.study.impacts import impact_event
+from coupling.study.strength_map import Impact, arch_cycles, regime
+
+
+@pytest.mark.parametrize("duration", [0.002, 0.02])
+def test_impulse_of_a_half_sine_pulse_converges_with_the_sampling(duration):
+    # Above the quarter-rise level a half-sine of amplitude A and length T holds
+    # A T / pi (1 + sqrt(1 - 1/16)) ... integrated exactly: A T / pi * 2 sin(acos(1/4)) less the level.
+    amplitude, base = 6.0, 2.0
+    exact_width = duration / math.pi * 2 * math.acos(0.25)
+    exact_impulse = amplitude * duration / math.pi * 2 * math.sin(math.acos(0.25))
+    errors = []
+    for dt in (duration / 20, duration / 80, duration / 320):
+        t = np.arange(0.0, 0.2, dt)
+        p = base + np.where(np.abs(t - 0.1) < duration / 2, amplitude * np.cos(np.pi * (t - 0.1) / duration), 0.0)
+        event = impact_event(t, p, 0.1, window_s=duration)
+        assert event.baseline_kpa == pytest.approx(base)
+        errors.append(abs(event.impulse_kpa_s - exact_impulse) / exact_impulse)
+        assert event.duration_s == pytest.approx(exact_width, rel=0.15)
+    assert errors[-1] < 0.02 and errors[2] < errors[0]
+
+
+def test_a_grain_blow_and_a_block_fall_differ_by_their_impulse_not_their_peak():
+    t = np.arange(0.0, 0.3, 2e-5)
+    blow = 1.0 + 20.0 * np.exp(-((t - 0.1) / 2e-4) ** 2)
+    block = 1.0 + 20.0 * np.exp(-((t - 0.1) / 2e-2) ** 2)
+    a, b = impact_event(t, blow, 0.1), impact_event(t, block, 0.1)
+    assert a.peak_kpa == pytest.approx(b.peak_kpa, rel=1e-3)
+    assert b.impulse_kpa_s > 50 * a.impulse_kpa_s
+
+
+def _ring():
+    return types.SimpleNamespace(cx=0.2, cy=0.2, radius=0.05)
+
+
+def test_cave_height_is_the_top_of_the_void_connected_to_the_opening():
+    grid = CellGrid(x0=0.0, y0=0.0, dx=0.02, dy=0.02, nx=20, ny=20)
+    x, y = grid.centres()
+    porosity = np.full(grid.shape, 0.2)
+    ring = _ring()
+    porosity[np.hypot(x - ring.cx, y - ring.cy) < ring.radius] = np.nan
+    # A chimney from the left waist (the opening at 270-300 deg) up to y = 0.33 m...
+    porosity[(x > 0.12) & (x < 0.16) & (y > 0.18) & (y < 0.33)] = 0.8
+    # ... and a void elsewhere, not connected, higher up.
+    porosity[(x > 0.30) & (y > 0.34)] = 0.9
+    height = cave_height(porosity, grid, ring, (270.0, 300.0))
+    assert height == pytest.approx(0.32 - (ring.cy + ring.radius))  # the top of the cells centred below 0.33 m
+    porosity[(x > 0.12) & (x < 0.16)] = 0.2
+    assert cave_height(porosity, grid, ring, (270.0, 300.0)) == 0.0
+
+
+def test_falling_clusters_count_bonded_blocks():
+    ids = np.arange(1, 11)
+    falling = np.array([True] * 8 + [False] * 2)
+    # A block of 6 (a chain 1-6), two loose grains (7, 8), a bond to a disk at rest (8-9).
+    soil = falling_clusters(ids, falling, np.full(10, 0.002), 2000.0, [1, 2, 3, 4, 5, 8], [2, 3, 4, 5, 6, 9])
+    disk = 2000.0 * math.pi * 0.002 ** 2
+    assert soil.disks == 8 and soil.bonded_share == pytest.approx(6 / 8)
+    assert soil.largest_cluster_kg_per_m == pytest.approx(6 * disk)
+    assert soil.falling_kg_per_m == pytest.approx(8 * disk)
+
+
+def test_arch_cycles_are_peaks_each_followed_by_the_trough_before_the_next():
+    t = np.arange(0.0, 2.0, 0.01)
+    crown = 5.0 + sum(3.0 * np.exp(-((t - c) / 0.05) ** 2) for c in (0.3, 0.9, 1.5))
+    crown -= sum(2.0 * np.exp(-((t - c) / 0.05) ** 2) for c in (0.6, 1.2))
+    cycles = arch_cycles(t, crown, 1.0)
+    assert [round(c["formed_s"], 2) for c in cycles] == [0.3, 0.9, 1.5]
+    assert [round(c["failed_s"], 2) for c in cycles][:2] == [0.6, 1.2]
+
+
+def test_regime_rules():
+    strata = types.SimpleNamespace(opening_deg=(270.0, 300.0), tunnel_geometry=_ring(),
+                                   particles=types.SimpleNamespace(density=2700.0))
+    t = np.arange(0.0, 2.0, 0.01)
+    standing = np.minimum(t, 0.3)
+    assert regime(t, standing, 0.0, [], strata, 0.004) == "face stands"
+    eroding = t.copy()
+    disk = 2700.0 * math.pi * 0.004 ** 2 / 4
+
+    def falling(share, cluster_disks):
+        return Impact(1.0, 5.0, 0.01, 0.01, 0.0, 8.0, 0.01, 0.01, falling_disks=100,
+                      falling_bonded_share=share, largest_falling_cluster_kg_per_m=cluster_disks * disk)
+    assert regime(t, eroding, 0.2, [falling(0.1, 3)], strata, 0.004) == "grain rain"
+    assert regime(t, eroding, 0.2, [falling(0.1, 40)], strata, 0.004) == "blocks"
+    assert regime(t, eroding, 0.2, [falling(0.7, 3)], strata, 0.004) == "blocks"
