@@ -30,6 +30,7 @@ Examples
 """
 from __future__ import annotations
 
+import contextlib
 import csv
 from dataclasses import KW_ONLY, dataclass
 from pathlib import Path
@@ -39,6 +40,15 @@ import numpy as np
 from structural.angles import SECTOR_ANGLES, SECTORS
 
 OPTIONAL_COLUMNS = ("water_kPa", "bedding")
+
+
+@contextlib.contextmanager
+def _csv_errors(path: Path):
+    """The csv module's own errors (a stray quote) as a ValueError naming the file."""
+    try:
+        yield
+    except csv.Error as error:
+        raise ValueError(f"{path}: not a readable CSV ({error})") from None
 
 
 def _sector_values(name: str, moment: int, values, default: float) -> np.ndarray:
@@ -136,14 +146,31 @@ class LoadTable:
         path = Path(path)
         if path.is_dir():
             raise ValueError(f"{path}: is a directory, not a load table (CSV)")
-        with path.open(newline="") as fh:
-            # Comment lines dropped; their numbers kept, so that errors name the file's line.
-            lines = [(number, row) for number, row in enumerate(fh, 1) if not row.lstrip().startswith("#")]
+        try:
+            with path.open(newline="", encoding="utf-8") as fh:
+                # Comment lines dropped; their numbers kept, so that errors name the file's line.
+                lines = [(number, row) for number, row in enumerate(fh, 1) if not row.lstrip().startswith("#")]
+        except UnicodeDecodeError as error:
+            raise ValueError(f"{path}: not a text file (byte {error.start} is not UTF-8 text): a load table is a "
+                             "CSV with columns moment,angle_deg,pressure_kPa") from None
+        if any("\0" in row for _, row in lines):
+            raise ValueError(f"{path}: not a text file (it holds NUL bytes): a load table is a CSV with columns "
+                             "moment,angle_deg,pressure_kPa")
+        with _csv_errors(path):
             reader = csv.DictReader(row for _, row in lines)
             need = {"moment", "angle_deg", "pressure_kPa"}
             if reader.fieldnames is None or not need <= set(reader.fieldnames):
                 raise ValueError(f"{path}: load table needs columns moment,angle_deg,pressure_kPa "
                                  f"(optional: {','.join(OPTIONAL_COLUMNS)}), got {reader.fieldnames}")
+            allowed = ("moment", "angle_deg", "pressure_kPa", *OPTIONAL_COLUMNS)
+            unknown = [name for name in reader.fieldnames if name not in allowed]
+            if unknown:
+                # A mis-cased water_kpa would otherwise run the ring without its water.
+                alike = {right.lower(): right for right in allowed}
+                named = [f"{name!r}" + (f" (did you mean {alike[name.strip().lower()]!r}?)"
+                                        if name.strip().lower() in alike else "") for name in unknown]
+                raise ValueError(f"{path}: unknown column(s) {', '.join(named)}: the columns are "
+                                 f"{','.join(allowed)} (names are case-sensitive)")
             water = "water_kPa" in reader.fieldnames
             bedding = "bedding" in reader.fieldnames
             rows = []

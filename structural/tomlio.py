@@ -326,7 +326,18 @@ def read_section(cls, table: Mapping[str, Any] | None, section: str,
                              f"{', '.join(keys)}")
         field, factor = keys[key]
         values[field] = _convert(f"{section}.{key}", value, factor, switch=field in switches)
+        if _whole_key(cls, field) and isinstance(values[field], float) and values[field].is_integer():
+            # TOML's 5.0 is the whole number 5 (a count written with a point).
+            values[field] = int(values[field])
     return cls(**values)
+
+
+def _whole_key(cls, field: str) -> bool:
+    """Whether ``field`` of ``cls`` takes a whole number (its :class:`Allowed` says so)."""
+    if not dataclasses.is_dataclass(cls):
+        return False
+    allowed = next((f.metadata.get(ALLOWED) for f in dataclasses.fields(cls) if f.name == field), None)
+    return allowed is not None and allowed.integer and not allowed.sequence
 
 
 def _convert(name: str, value, factor, switch: bool = False):

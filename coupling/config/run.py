@@ -18,6 +18,7 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 from coupling.config.strata import STRATA_SECTIONS, Contacts, Domain, StrataConfig, strata_from_toml
+from coupling.config.limits import check_counts
 from coupling.config.timestep import critical_timestep, stable_timestep
 from coupling.flow.permeability import SOILS
 from coupling.geometry.grid import CellGrid
@@ -141,6 +142,7 @@ class RunConfig:
 
     def __post_init__(self) -> None:
         name = functools.partial(toml_name, CouplingSettings)
+        _check_duration(self.coupling, name)
         largest = critical_timestep(self.strata)
         if self.coupling.timestep is not None and self.coupling.timestep > largest:
             raise ValueError(
@@ -161,6 +163,18 @@ class RunConfig:
         box = self.strata.domain
         top = CellGrid.covering(0.0, box.width, 0.0, box.height, self.coupling.cell)
         top = top.y0 + top.height
+        if self.water_table < top - 1e-12 and self.coupling.water_table is None:
+            # The user left the water table out (at the strata top): the cell size is what they wrote.
+            cell = self.coupling.cell * 1e3
+            height = box.height * 1e3
+            fits = [d for d in range(1, int(height) + 1) if abs(height / d - round(height / d)) < 1e-9]
+            near = sorted(fits, key=lambda d: abs(d - cell))[:3]
+            raise ValueError(
+                f"{name('cell')} = {cell:g} mm does not divide {toml_name(Domain, 'height')} = {height:g} mm: the "
+                f"flow grid's top ({top * 1e3:g} mm, whole cells) is above the strata top, where the water table "
+                f"is ({name('water_table')} left out); pick a cell size that divides the height (the nearest whole "
+                f"ones: {', '.join(f'{d:g}' for d in sorted(near))} mm), or set {name('water_table')} >= "
+                f"{top * 1e3:g}")
         if self.water_table < top - 1e-12:
             raise ValueError(
                 f"{name('water_table')} = {self.water_table * 1e3:g} mm is below the top of the flow grid "
@@ -171,6 +185,7 @@ class RunConfig:
             raise ValueError(f"{name('water_table')} = {self.water_table * 1e3:g} mm is below the strata "
                              f"top ({self.strata.domain.height * 1e3:g} mm): a free surface inside the soil "
                              "is not modelled")
+        check_counts(self, name)
 
     @property
     def engine(self) -> str:
@@ -206,7 +221,24 @@ class RunConfig:
 
     @property
     def intervals(self) -> int:
-        return int(math.ceil(self.coupling.duration / self.coupling.interval - 1e-9))
+        # A whole number by the check of __post_init__ (_check_duration).
+        return int(round(self.coupling.duration / self.coupling.interval))
+
+
+def _check_duration(coupling: CouplingSettings, name) -> None:
+    """The run is a whole number of coupling intervals: refuse an interval longer than the
+    duration, or a duration between two whole numbers of intervals, naming the nearest two."""
+    interval, duration = coupling.interval, coupling.duration
+    if interval > duration * (1 + 1e-9):
+        raise ValueError(f"{name('interval')} = {interval:g} s is longer than {name('duration')} = {duration:g} s: "
+                         f"the run is a whole number of coupling intervals; make {name('duration')} at least "
+                         f"{interval:g} s")
+    count = duration / interval
+    if abs(count - round(count)) > 1e-6 * max(1.0, count):
+        below, above_ = math.floor(count), math.floor(count) + 1
+        nearest = " or ".join(f"{n * interval:.6g} s ({n:,} intervals)" for n in (below, above_) if n >= 1)
+        raise ValueError(f"{name('duration')} = {duration:g} s is not a whole number of {name('interval')} = "
+                         f"{interval:g} s intervals ({count:.6g}): the nearest durations are {nearest}")
 
 
 def run_config_from_toml(document: dict) -> RunConfig:

@@ -34,6 +34,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import shutil
 import time
 from dataclasses import dataclass
 from typing import Any, Iterable, Mapping
@@ -43,10 +44,13 @@ import numpy as np
 
 from coupling.output.atomic import (DiskFull, atomic_path, check_name, decode_attr, disk_full_names, encode_metadata,
                                     free_bytes)
+from coupling.output.damaged import DamagedFile, check_hdf5, superblock_end
 
 FORMAT = "cavein time series"
 FORMAT_VERSION = 1
 ROW_COUNT = "row_count"
+ROW_CHECK = "row_check"
+"""Dataset of one checksum a row (:func:`row_checks`), written with the row, before the count."""
 ROOM_MARGIN = 256 * 1024
 """Bytes a write leaves free beyond twice its data: HDF5 metadata, chunk growth."""
 _RESERVED_ATTRS = ("format", "format_version", "column_order")
@@ -100,8 +104,8 @@ class Column:
 
     def __post_init__(self) -> None:
         check_name("column", self.name)
-        if self.name == ROW_COUNT:
-            raise ValueError(f"column name {ROW_COUNT!r} is reserved for the row counter")
+        if self.name in (ROW_COUNT, ROW_CHECK):
+            raise ValueError(f"column name {self.name!r} is reserved for the row counter and checksums")
         if self.width is not None and (int(self.width) != self.width or self.width < 1):
             raise ValueError(f"column {self.name!r}: width must be None or an integer >= 1, got {self.width}")
         if self.dtype not in _DTYPES:
@@ -259,6 +263,9 @@ class TimeSeriesWriter:
                     dataset = file[name]
                     dataset.resize(n, axis=0)
                     dataset[self.rows:n] = block[name]
+                if ROW_CHECK in file:
+                    file[ROW_CHECK].resize(n, axis=0)
+                    file[ROW_CHECK][self.rows:n] = row_checks(block, list(self.columns), self.rows)
                 # Rows first, count second, each flushed: a reader trusting row_count never
                 # sees a row that is not completely on its way to disk.
                 file.flush()
@@ -321,6 +328,11 @@ def _build(path: pathlib.Path, columns: list[Column], metadata: dict[str, Any],
                 dataset.attrs["units"] = column.units
                 dataset.attrs["width"] = 0 if column.width is None else int(column.width)
             _scales(file, columns, axes)
+            checks = file.create_dataset(ROW_CHECK, shape=(rows,), maxshape=(None,), chunks=(_CHUNK_ROWS,),
+                                         dtype=np.uint64)
+            if rows:
+                checks[...] = row_checks(data, names, 0)
+            checks.attrs["units"] = "1"
             file.create_dataset(ROW_COUNT, data=np.int64(rows))
             file[ROW_COUNT].attrs["units"] = "1"
             file.attrs["format"] = FORMAT
@@ -360,7 +372,42 @@ OPEN_TRIES = 20
 (a moment per row) HDF5 refuses a SWMR reader ("not already open for SWMR writing")."""
 
 
+_SEED = np.uint64(0x243F6A8885A308D3)
+_MIX = np.uint64(0x9E3779B97F4A7C15)
+
+
+def row_checks(data: Mapping[str, np.ndarray], names: list[str], first: int) -> np.ndarray:
+    """One 64-bit checksum per row of ``data`` (rows ``first``, ``first + 1``, ...): a mix of
+    the row's values (their bytes, in the order ``names``) and its index. A row HDF5 reads
+    back as zeros or garbage (its bytes lost with a file's cut tail) fails its check.
+
+    >>> a = {"t": np.array([0.0, 0.5])}
+    >>> bool(np.all(row_checks(a, ["t"], 0) == row_checks(a, ["t"], 0)))
+    True
+    >>> bool(row_checks({"t": np.zeros(1)}, ["t"], 1)[0] == 0)
+    False
+    """
+    rows = len(np.asarray(data[names[0]]))
+    words = np.hstack([np.ascontiguousarray(np.asarray(data[name]).reshape(rows, -1)).view(np.uint64)
+                       for name in names]) if rows else np.zeros((0, 1), np.uint64)
+    # Each word is mixed (multiplied by an odd constant, its high bits folded down) with
+    # a weight of its place in the row, so that swapped or zeroed values change the sum.
+    weights = (np.arange(words.shape[1], dtype=np.uint64) * np.uint64(2) + np.uint64(1)) * _MIX
+    mixed = words * weights
+    mixed ^= mixed >> np.uint64(29)
+    index = np.arange(first, first + rows, dtype=np.uint64)
+    return mixed.sum(axis=1, dtype=np.uint64) + (index + np.uint64(1)) * _MIX + _SEED
+
+
+def _verified(path, data: Mapping[str, np.ndarray], names: list[str], checks: np.ndarray) -> int:
+    """How many leading rows of ``data`` match their checksums ``checks``."""
+    good = row_checks(data, names, 0) == checks
+    return int(good.size if good.all() else np.argmin(good))
+
+
 def _open_read(path: str | os.PathLike) -> h5py.File:
+    # A file cut short is refused before HDF5 sees it: the SWMR open below retries on it for ever.
+    check_hdf5(path)
     # swmr=True opens files that are being written and files whose writer was killed.
     for attempt in range(OPEN_TRIES):
         try:
@@ -407,6 +454,14 @@ def read_time_series(path: str | os.PathLike) -> TimeSeries:
                 raise ValueError(f"{path}: column {name!r} has {dataset.shape[0]} rows, row_count says {rows}")
             data[name] = dataset[:rows]
             units[name] = decode_attr(dataset.attrs["units"])
+        if ROW_CHECK in file and rows:
+            # Files of older cavein versions have no checksums: read as they are.
+            file[ROW_CHECK].refresh()
+            checks = file[ROW_CHECK][:rows]
+            good = _verified(path, data, names, checks) if len(checks) == rows else 0
+            if good < rows:
+                raise DamagedFile(path, f"row {good} of its {rows} rows does not match its checksum (the file's "
+                                        "bytes were changed or lost); 'cavein repair DIR' keeps the rows before it")
         metadata = {key: decode_attr(value) for key, value in file.attrs.items() if key not in _RESERVED_ATTRS}
     return TimeSeries(data=data, units=units, metadata=metadata, rows=rows)
 
@@ -417,8 +472,57 @@ def truncate_time_series(path: str | os.PathLike, rows: int | None = None) -> in
     Use it after a writer was killed inside a row, so that ordinary HDF5 tools open the file
     again (``cavein repair DIR``).
     """
+    path = pathlib.Path(path)
+    try:
+        check_hdf5(path)
+    except DamagedFile as damaged:
+        if "cut short" not in str(damaged):
+            raise
+        return _salvage(path, damaged)
+    try:
+        series = read_time_series(path)
+    except DamagedFile as damaged:
+        if "checksum" not in str(damaged):
+            raise
+        return _salvage(path, damaged)
+    rows = series.rows if rows is None else rows
     TimeSeriesWriter.resume(path, rows).close()
     return read_time_series(path).rows
+
+
+def _salvage(path: pathlib.Path, damaged: DamagedFile) -> int:
+    """Rewrite a series whose tail was cut off (or whose bytes changed) as its rows that match
+    their checksums, up to the first that does not; a file without checksums (an older cavein's)
+    or whose HDF5 structure was in the lost part is refused (:class:`DamagedFile`)."""
+    _, end = superblock_end(path) or (0, path.stat().st_size)
+    padded = path.with_name(f".{path.name}.salvage.partial")
+    try:
+        # The lost bytes as zeros: HDF5 opens the file at its recorded length, and every row
+        # that lay in the lost part fails its checksum.
+        shutil.copyfile(path, padded)
+        os.truncate(padded, max(end, padded.stat().st_size))
+        try:
+            with h5py.File(padded, "r", libver="latest", swmr=True) as file:
+                names = json.loads(decode_attr(file.attrs["column_order"]))
+                if ROW_CHECK not in file:
+                    raise DamagedFile(path, f"{str(damaged).split(': ', 1)[1]}; it holds no row checksums (written "
+                                            "by an older cavein), so the whole rows cannot be told from the lost ones")
+                rows = min(int(file[ROW_COUNT][()]) or file[ROW_CHECK].shape[0],
+                           *(file[name].shape[0] for name in [*names, ROW_CHECK]))
+                data = {name: file[name][:rows] for name in names}
+                good = _verified(path, data, names, file[ROW_CHECK][:rows])
+                metadata = {key: decode_attr(value) for key, value in file.attrs.items()
+                            if key not in _RESERVED_ATTRS}
+        except (OSError, KeyError, ValueError) as error:
+            if isinstance(error, DamagedFile):
+                raise
+            raise DamagedFile(path, f"{str(damaged).split(': ', 1)[1]}; the lost part held HDF5's own records "
+                                    f"({error}): no row can be recovered") from None
+        columns, axes = _columns_of(padded)
+        _build(path, columns, metadata, {name: values[:good] for name, values in data.items()}, good, axes)
+    finally:
+        padded.unlink(missing_ok=True)
+    return good
 
 
 def export_csv(h5_path: str | os.PathLike, csv_path: str | os.PathLike) -> list[str]:
