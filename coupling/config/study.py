@@ -28,10 +28,11 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 from coupling.config.moments import MomentSettings, moment_settings_from_toml
-from coupling.config.run import RunConfig, run_config_from_toml
+from coupling.config.run import CouplingSettings, RunConfig, run_config_from_toml
 from structural.config import RingConfig
 from structural.tomlconfig import parse_config
-from structural.tomlio import check_keys, key, key_table, read_section, read_toml_file, switch, whole, within
+from structural.tomlio import (check_keys, key, key_table, read_section, read_toml_file, switch, toml_name, whole,
+                               within)
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,14 @@ class StudyConfig:
     report: ReportSettings = field(default_factory=ReportSettings)
     document: dict = field(default_factory=dict, repr=False)
     """The TOML document as read, recorded in the summary."""
+
+    def __post_init__(self) -> None:
+        times = self.moments.times_s
+        duration = self.run.coupling.duration
+        if times is not None and times and times[-1] > duration * (1 + 1e-9):
+            late = [t for t in times if t > duration * (1 + 1e-9)]
+            raise ValueError(f"{toml_name(MomentSettings, 'times_s')} = {list(times)}: {late} lie past the run's end, "
+                             f"{toml_name(CouplingSettings, 'duration')} = {duration:g} s: must be in [0, {duration:g}] s")
 
 
 def _ring_from_toml(table: dict | None, base: pathlib.Path | None) -> RingConfig:

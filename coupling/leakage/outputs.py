@@ -29,6 +29,7 @@ from coupling.geometry.grid import CellGrid
 from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv,
                              read_time_series, write_pvd, write_vtk_cells)
 from coupling.output.series import Axis
+from coupling.output.manifest import note
 from coupling.output.network import write_contacts_dump, write_network_data
 from coupling.output.record import software_versions
 from structural.angles import SECTOR_ANGLES, SECTORS
@@ -86,6 +87,7 @@ class RunOutputs:
     closed: bool = False
     steps_per_interval: int = 1
     sample_series: TimeSeriesWriter | None = None
+    dump_every: int = 1
     _closing: threading.Lock = field(default_factory=threading.Lock, repr=False)
 
     @classmethod
@@ -114,6 +116,7 @@ class RunOutputs:
             snapshots.discard_after(-1)     # a run begun afresh where an earlier one was killed
         outputs = cls(folder=folder, grid=grid, series=series, snapshots=snapshots,
                       steps_per_interval=config.steps_per_interval,
+                      dump_every=config.steps_per_interval * config.coupling.snapshot_every,
                       sample_series=_open_samples(folder / SAMPLES_FILE, resume_rows, resume_interval))
         if resume_rows is not None:
             last = resume_rows if resume_interval is None else resume_interval
@@ -142,6 +145,8 @@ class RunOutputs:
         # At the step of the atoms dump of the same state (a leakage run counts steps from its start).
         step = index * self.steps_per_interval
         write_contacts_dump(self.folder / "dumps" / f"contacts.{step}.dump", network, box, step)
+        # LAMMPS wrote the atoms dump of this state itself (dump_every: steps x snapshot_every).
+        note(self.folder / "dumps" / f"atoms.{step}.dump")
         name = f"cells_{index:06d}.vti"
         write_vtk_cells(self.folder / "vtk" / name, self.grid, fields, time_s)
         self.vtk_entries.append((time_s, name))
@@ -162,6 +167,10 @@ class RunOutputs:
             finally:
                 # Also when closing failed (a full disk): the rows on disk are complete.
                 export_csv(self.folder / "series.h5", self.folder / "series.csv")
+                # The run's last atoms dump comes after the last snapshot (and LAMMPS's log).
+                note(*(path for path in (self.folder / "dumps").glob("atoms.*.dump")
+                       if re.fullmatch(r"atoms\.(\d+)\.dump", path.name)
+                       and int(path.name.split(".")[1]) % self.dump_every == 0), *self.folder.glob("log*.lammps"))
 
 
 def _open_samples(path: pathlib.Path, resume_rows: int | None, resume_interval: int | None):

@@ -16,6 +16,7 @@ Units: SI throughout (m, s, kg, N, Pa), loads per metre of tunnel.
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import math
 import pathlib
@@ -32,6 +33,8 @@ from coupling.leakage.monitor import layer_settlement, load_layers, pick_layers,
 from coupling.leakage.outputs import RunOutputs
 from coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_once
 from coupling.output.atomic import commit_file, restart_failed, write_json_atomic
+from coupling.output.damaged import DamagedFile
+from coupling.output.manifest import begin as begin_manifest
 from coupling.strata.bed import build_bed
 from coupling.strata.sectors import sector_loads
 from structural.tomlio import toml_name
@@ -68,7 +71,7 @@ def read_checkpoint(out: pathlib.Path) -> dict:
         saved = json.loads(path.read_text())
     except (ValueError, UnicodeDecodeError) as error:
         raise ValueError(f"--resume: {path} is damaged (not JSON: {error})") from None
-    known = {f.name for f in dataclasses.fields(CouplingState)} | {"restart", "engine", "layers"}
+    known = {f.name for f in dataclasses.fields(CouplingState)} | {"restart", "engine", "layers", "sha256"}
     need = {"restart", "interval", "time", "rows"}
     if not isinstance(saved, dict) or need - set(saved) or set(saved) - known:
         got = sorted(saved) if isinstance(saved, dict) else type(saved).__name__
@@ -78,7 +81,45 @@ def read_checkpoint(out: pathlib.Path) -> dict:
         if saved.get(name) is not None and not (pathlib.Path(out) / str(saved[name])).is_file():
             raise FileNotFoundError(f"--resume: {path} names {saved[name]}, which is not in {out}: the "
                                     "checkpoint cannot be resumed (start afresh with --force)")
+    sums = saved.pop("sha256", None)
+    if sums is not None:
+        for name, recorded in dict(sums).items():
+            if file_sha256(pathlib.Path(out) / name) != recorded:
+                raise DamagedFile(pathlib.Path(out) / name, f"its sha256 differs from the one {path} recorded when "
+                                  "the checkpoint was written (the file was changed or damaged since): it cannot "
+                                  "be resumed from (start afresh with --force)")
+    elif saved.get("engine", "lammps") == "lammps":
+        # A checkpoint of an older cavein, without checksums: at least a LAMMPS restart file.
+        restart = pathlib.Path(out) / str(saved["restart"])
+        with open(restart, "rb") as stream:
+            head = stream.read(64)
+        if RESTART_MAGIC not in head:
+            raise DamagedFile(restart, "it is not a LAMMPS restart file (no 'LammpS RestartT' header): it cannot "
+                                       "be resumed from (start afresh with --force)")
     return saved
+
+
+#: What every LAMMPS binary restart file begins with (since 2016).
+RESTART_MAGIC = b"LammpS RestartT"
+
+
+def file_sha256(path: pathlib.Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as stream:
+        for block in iter(lambda: stream.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def refuse_shorter(config: RunConfig, saved: dict, out: pathlib.Path) -> None:
+    """A resume runs as long as or longer than what the run in ``out`` has done."""
+    done = int(saved["interval"])
+    if config.intervals < done:
+        key = toml_name(CouplingSettings, "duration")
+        raise ValueError(f"--resume: {key} = {config.coupling.duration:g} s is shorter than the {done} intervals "
+                         f"({float(saved['time']):g} s) the run in {out} has done: a resume continues a run, it "
+                         f"cannot cut it; give {key} >= {float(saved['time']):g} s, or start afresh with --force "
+                         "(or another --out)")
 
 
 def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
@@ -100,8 +141,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     resume = resume and (out / STATE).exists()
     # The checkpoint is read before anything is built or written: a damaged one is refused at once.
     saved = read_checkpoint(out) if resume else None
+    if saved is not None:
+        refuse_shorter(config, saved, out)
     if rank == 0:
         (out / "dumps").mkdir(parents=True, exist_ok=True)
+        begin_manifest(out)  # the list of the files this run writes, which --force deletes
     if comm is not None:
         comm.Barrier()
     bed = build_bed(config.strata, cache or out / "beds", comm)
@@ -327,7 +371,10 @@ def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm
     if rank == 0:
         commit_file(partial, out / name)
         save_layers(layers, out / layers_name)
-        write_json_atomic(out / STATE, dict(asdict(state), restart=name, layers=layers_name, engine=engine.name))
+        # The checksums let --resume refuse a restart changed after it was written.
+        sums = {file: file_sha256(out / file) for file in (name, layers_name)}
+        write_json_atomic(out / STATE, dict(asdict(state), restart=name, layers=layers_name, engine=engine.name,
+                                            sha256=sums))
         for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz"),
                     *out.glob(".checkpoint.*.partial")]:
             if old.name not in (name, layers_name):

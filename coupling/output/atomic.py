@@ -19,6 +19,8 @@ from typing import Any, Iterator
 
 import numpy as np
 
+from coupling.output.manifest import note
+
 # Names become HDF5 dataset names, CSV headers and VTK array names; the legacy VTK format
 # splits its keyword lines on whitespace, so names are kept to identifier characters.
 _NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
@@ -131,6 +133,7 @@ def commit_file(partial: str | os.PathLike, path: str | os.PathLike) -> pathlib.
             os.fsync(stream.fileno())
         os.replace(partial, path)
         sync_folder(path.parent)
+    note(path)
     return path
 
 
@@ -179,6 +182,7 @@ def atomic_path(path: str | os.PathLike) -> Iterator[pathlib.Path]:
                 os.fsync(stream.fileno())
             os.replace(tmp, path)
             sync_folder(path.parent)
+        note(path)
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise

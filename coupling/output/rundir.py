@@ -22,12 +22,16 @@ import shutil
 from coupling.config.physics import FREE_KEYS, changed_physics, run_keys
 from coupling.config.run import RunConfig
 from coupling.output.lock import RunLock
+from coupling.output.manifest import begin, written
 from coupling.output.record import end_session, json_document, read_record, start_session
 
-#: What a run writes in its folder, deleted by ``--force`` (names and glob patterns).
-RUN_OUTPUTS = ("series.h5", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
-               ".checkpoint.*", "snapshots", "dumps", "vtk", "ring", "figures", "summary.json", "report.md",
-               "log*.lammps", "run.json", "config.toml")
+#: What a run writes at the top of its folder, deleted by ``--force`` (names and glob
+#: patterns); inside :data:`RUN_SUBFOLDERS` only the files the run's list names.
+RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
+               ".checkpoint.*", "summary.json", "report.md", "log*.lammps", "run.json", "config.toml")
+#: The sub-folders a run writes into: ``--force`` deletes the files of them that the run's
+#: list (:mod:`coupling.output.manifest`) names, and a sub-folder left empty.
+RUN_SUBFOLDERS = ("snapshots", "dumps", "vtk", "ring", "figures")
 #: Any of these means the folder holds a run.
 RUN_MARKERS = ("run.json", "series.h5", "checkpoint.json")
 
@@ -41,10 +45,26 @@ def holds_run(folder: pathlib.Path) -> bool:
 
 
 def clear_outputs(folder: pathlib.Path) -> list[str]:
-    """Delete a run's outputs from ``folder`` (:data:`RUN_OUTPUTS` only); returns their names."""
+    """Delete a run's outputs from ``folder``: the top-level :data:`RUN_OUTPUTS`, and in the
+    :data:`RUN_SUBFOLDERS` the files the run's list names (a file a user put there is kept,
+    and so is its sub-folder); returns the relative paths removed."""
+    folder = pathlib.Path(folder)
+    listed = written(folder)
     removed = []
+    for name in RUN_SUBFOLDERS:
+        sub = folder / name
+        if not sub.is_dir() or sub.is_symlink():
+            continue
+        for path in sorted(sub.rglob("*")):
+            relative = path.relative_to(folder).as_posix()
+            if relative in listed and (path.is_file() or path.is_symlink()):
+                path.unlink()
+                removed.append(relative)
+        for path in sorted((p for p in [sub, *sub.rglob("*")] if p.is_dir()), key=lambda p: -len(p.parts)):
+            if not any(path.iterdir()):
+                path.rmdir()
     for pattern in RUN_OUTPUTS:
-        for path in sorted(pathlib.Path(folder).glob(pattern)):
+        for path in sorted(folder.glob(pattern)):
             if path.is_dir() and not path.is_symlink():
                 shutil.rmtree(path)
             else:
@@ -127,6 +147,7 @@ class RunFolder:
                         f"--out {folder} holds {_state_of(folder)}: pass --resume to continue it, --force to "
                         "delete its outputs and start afresh, or choose another --out")
                 clear_outputs(folder)
+            begin(folder)
             started = (start_session(folder, config_file=config_file, document=json_document(document),
                                      resolved=run_keys(config), ranks=ranks, resume=resume, plugin=plugin) if record else None)
         except BaseException:

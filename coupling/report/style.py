@@ -19,6 +19,7 @@ from matplotlib.figure import Figure as MatplotlibFigure
 
 from coupling.leakage.moments import KeyMoment
 from coupling.output.atomic import disk_full_names
+from coupling.output.manifest import note
 
 DPI = 150
 MM = 1e3  # m -> mm for the axes
@@ -85,6 +86,7 @@ def save(drawing: Drawing, out_dir: pathlib.Path) -> Figure:
         fig.savefig(png, dpi=DPI)
     with disk_full_names(vector):
         fig.savefig(vector)
+    note(png, vector)
     return Figure(number=number, title=drawing.title, png=png, vector=vector)
 
 

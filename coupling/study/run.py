@@ -35,6 +35,7 @@ from coupling.study.summary import build_summary, write_summary
 from structural.angles import SECTOR_ANGLES
 from structural.history import run_history
 from structural.loads import LoadTable
+from coupling.output.manifest import note
 from structural.outputs import write_ring_outputs
 from structural.results import RingResult
 from structural.sequence import analyse
@@ -158,9 +159,9 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     ring = None
     if moments:
         table = moment_loads(series, moments)
-        write_loads_csv(table, out / "ring" / "loads.csv")
+        note(write_loads_csv(table, out / "ring" / "loads.csv"))
         ring = analyse(config.ring, table)
-        write_ring_outputs(ring, config.ring, out / "ring", loads_file=out / "ring" / "loads.csv")
+        note(*write_ring_outputs(ring, config.ring, out / "ring", loads_file=out / "ring" / "loads.csv").values())
     history = None
     if config.report.ring_history:
         report = config.report
@@ -177,6 +178,7 @@ def postprocess(config: StudyConfig, out: pathlib.Path, *, strata_seconds: float
     animation = None
     if config.report.animation:
         animation = make_animation(out, out / "figures" / "erosion.gif")
+        note(out / "figures" / "erosion.gif")
     timings["report_s"] = time.perf_counter() - started
 
     summary = build_summary(config, series, moments, moment_rows(series, moments), ring, history,
