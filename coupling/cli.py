@@ -30,7 +30,7 @@ from coupling.demo import HeaveDemo, run_demo
 from coupling.lammps.plugin import plugin_path
 from coupling.leakage.run import RunStopped, run_leakage
 from coupling.leakage import signals as stop_signals
-from coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint
+from coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint, stop_at_once
 from coupling.output.atomic import DiskFull, free_bytes, is_disk_full
 from coupling.output.lock import RunLock
 from coupling.output.record import read_record
@@ -78,7 +78,7 @@ def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> in
                             force=args.force, comm=comm, plugin=_plugin_or_none())
     status = 1
     try:
-        with last_words(lambda: folder.close(EXIT_INTERRUPTED)):
+        with last_words(lambda: folder.close(EXIT_INTERRUPTED)), stop_at_once(comm, _stopped_outside_loop(args, comm)):
             status = _stops_as_codes(args, comm, work)
         return status
     except (ValueError, FileNotFoundError):
@@ -92,6 +92,29 @@ def _in_run_folder(args: argparse.Namespace, config, document: dict, work) -> in
             folder.close(status)
         except DiskFull:
             pass  # the full disk is already the message; run.json keeps exit_status null
+
+
+def _stopped_outside_loop(args: argparse.Namespace, comm):
+    """What a signal outside the coupling loop (the bed build, the report) says on rank 0."""
+    def say(name: str) -> None:
+        if comm.rank == 0:
+            print(f"\ncavein {args.command}: stopped by {name} outside the coupling loop (in the bed build or the "
+                  f"report), at once; {args.out}/run.json records exit status {EXIT_INTERRUPTED}. To continue: "
+                  f"{resume_hint(comm.size)}", file=sys.stderr, flush=True)
+    return say
+
+
+def _engine_disk_full(args: argparse.Namespace, error: Exception) -> DiskFull | None:
+    """A DEM engine's failed write (LAMMPS says only "I/O error" or "Cannot open") on a file
+    system with less than 1 MiB left: the disk is full."""
+    text = str(error)
+    places = [p for p in (getattr(args, "cache", None), args.out) if p is not None]
+    for place in places:
+        free = free_bytes(place)
+        if is_disk_full(error) or (free is not None and free < 2 ** 20 and (
+                "I/O error" in text or "Cannot open" in text or "write" in text.lower())):
+            return DiskFull(place, free)
+    return None
 
 
 def _stops_as_codes(args: argparse.Namespace, comm, work) -> int:
@@ -109,6 +132,13 @@ def _stops_as_codes(args: argparse.Namespace, comm, work) -> int:
     except DiskFull as full:
         say(f"error: {full}. The outputs up to the last complete write are readable, the last "
             f"checkpoint in {args.out} is whole; free space and continue with: {resume_hint(comm.size)}")
+        return EXIT_DISK_FULL
+    except Exception as error:
+        full = None if isinstance(error, (ValueError, FileNotFoundError)) else _engine_disk_full(args, error)
+        if full is None:
+            raise
+        say(f"error: {full} ({str(error).splitlines()[0] if str(error) else type(error).__name__}). The files "
+            f"hold what was complete; free space and continue with: {resume_hint(comm.size)}")
         return EXIT_DISK_FULL
 
 
@@ -173,7 +203,9 @@ def _report(args: argparse.Namespace) -> int:
     if not (args.out / "series.h5").is_file():
         raise ValueError(f"{args.out} holds no series.h5: not a run directory (or the run wrote nothing yet)")
     # The analysis writes into the folder: not while a run writes there.
-    with RunLock(args.out):
+    with RunLock(args.out) as lock, last_words(lock.release), stop_at_once(MPI.COMM_WORLD, lambda name: print(
+            f"\ncavein report: stopped by {name}, at once: the report of {args.out} is unfinished (its files are "
+            "each whole or absent); run 'cavein report' again", file=sys.stderr, flush=True)):
         _print_study(postprocess(config, args.out), args.quiet)
     return 0
 
@@ -206,7 +238,10 @@ def _repair(args: argparse.Namespace) -> int:
     with RunLock(args.folder):  # not while a run writes there
         rows = truncate_time_series(path)
         export_csv(path, args.folder / "series.csv")
-    print(f"cavein repair: {path} rewritten as a closed file of its {rows} complete rows; "
+    kept = path.with_name(path.name + ".damaged")
+    damaged = f" (it was damaged: the rows after the last whole one are dropped; the damaged file is {kept})" \
+        if kept.is_file() and kept.stat().st_mtime >= path.stat().st_mtime - 60 else ""
+    print(f"cavein repair: {path} rewritten as a closed file of its {rows} complete rows{damaged}; "
           f"{args.folder / 'series.csv'} written")
     return 0
 

@@ -77,10 +77,14 @@ class StopSignals:
     process exits with :data:`EXIT_INTERRUPTED`: it closes the outputs and says how to resume.
     """
 
-    def __init__(self, comm=None, on_second: Callable[[str], None] | None = None, announce: bool = True):
+    def __init__(self, comm=None, on_second: Callable[[str], None] | None = None, announce: bool = True,
+                 at_once: bool = False):
         self.comm = comm
         self.on_second = on_second
         self.announce = announce
+        # Outside the coupling loop (the bed build, the report) there is no interval to end:
+        # the first signal stops at once, as a second one does in the loop.
+        self.at_once = at_once
         self.received: list[str] = []
         self._lock = threading.Lock()
         self._done = threading.Event()
@@ -133,13 +137,13 @@ class StopSignals:
         with self._lock:
             self.received.append(name)
             count = len(self.received)
-        if count == 1:
+        if count == 1 and not self.at_once:
             if self.announce:
                 print(f"\ncavein: {name} received: stopping at the end of this coupling interval "
                       f"(checkpoint, series closed); send it again to stop at once", file=sys.stderr, flush=True)
             return
         if not HARD_STOP:
-            return  # stop_now raises KeyboardInterrupt
+            return  # stop_now raises KeyboardInterrupt (at_once: the block goes on)
         if self.comm is not None and self.comm.rank != 0:
             # Rank 0 writes the files: give it time for its last words; once it has left,
             # mpiexec ends this rank (and if rank 0 was not signalled, leaving ends it).
@@ -174,6 +178,22 @@ class StopSignals:
 
     def signal_name(self) -> str:
         return self.received[0] if self.received else "a signal to another rank"
+
+
+@contextlib.contextmanager
+def stop_at_once(comm, say: Callable[[str], None]) -> Iterator[None]:
+    """While the block runs, SIGTERM or SIGINT ends the process at once with
+    :data:`EXIT_INTERRUPTED` (the command line's work outside the coupling loop, which
+    installs its own :class:`StopSignals` over this one): ``say(name)`` tells the user, the
+    :func:`last_words` record the exit status and release the lock."""
+    if not HARD_STOP:
+        yield
+        return
+    signals = StopSignals(comm, on_second=say, announce=False, at_once=True).install()
+    try:
+        yield
+    finally:
+        signals.uninstall()
 
 
 def resume_hint(ranks: int = 1, fresh: bool = False) -> str:

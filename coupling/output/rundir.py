@@ -27,7 +27,7 @@ from coupling.output.record import end_session, json_document, read_record, star
 
 #: What a run writes at the top of its folder, deleted by ``--force`` (names and glob
 #: patterns); inside :data:`RUN_SUBFOLDERS` only the files the run's list names.
-RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
+RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.h5.damaged", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
                ".checkpoint.*", "summary.json", "report.md", "log*.lammps", "run.json", "config.toml")
 #: The sub-folders a run writes into: ``--force`` deletes the files of them that the run's
 #: list (:mod:`coupling.output.manifest`) names, and a sub-folder left empty.

@@ -425,16 +425,21 @@ def _open_read(path: str | os.PathLike) -> h5py.File:
 
 def _columns_of(path: str | os.PathLike) -> tuple[list[Column], list[Axis]]:
     with _open_read(path) as file:
-        names = json.loads(decode_attr(file.attrs["column_order"]))
-        columns, axes = [], {}
-        for name in names:
-            dataset = file[name]
-            width = int(dataset.attrs["width"]) or None
-            axis = decode_attr(dataset.attrs.get("axis", "")) or None
-            if axis is not None and axis not in axes:
-                axes[axis] = Axis(axis, decode_attr(file[axis].attrs["units"]), file[axis][()])
-            columns.append(Column(name, decode_attr(dataset.attrs["units"]), width, str(dataset.dtype), axis))
-        return columns, list(axes.values())
+        return _columns_in(file)
+
+
+def _columns_in(file: h5py.File) -> tuple[list[Column], list[Axis]]:
+    """The columns and axes of an open time series file."""
+    names = json.loads(decode_attr(file.attrs["column_order"]))
+    columns, axes = [], {}
+    for name in names:
+        dataset = file[name]
+        width = int(dataset.attrs["width"]) or None
+        axis = decode_attr(dataset.attrs.get("axis", "")) or None
+        if axis is not None and axis not in axes:
+            axes[axis] = Axis(axis, decode_attr(file[axis].attrs["units"]), file[axis][()])
+        columns.append(Column(name, decode_attr(dataset.attrs["units"]), width, str(dataset.dtype), axis))
+    return columns, list(axes.values())
 
 
 def read_time_series(path: str | os.PathLike) -> TimeSeries:
@@ -502,7 +507,8 @@ def _salvage(path: pathlib.Path, damaged: DamagedFile) -> int:
         shutil.copyfile(path, padded)
         os.truncate(padded, max(end, padded.stat().st_size))
         try:
-            with h5py.File(padded, "r", libver="latest", swmr=True) as file:
+            # A plain open: SWMR's reader retries for ever on records that fail their checksums.
+            with h5py.File(padded, "r", libver="latest") as file:
                 names = json.loads(decode_attr(file.attrs["column_order"]))
                 if ROW_CHECK not in file:
                     raise DamagedFile(path, f"{str(damaged).split(': ', 1)[1]}; it holds no row checksums (written "
@@ -513,12 +519,17 @@ def _salvage(path: pathlib.Path, damaged: DamagedFile) -> int:
                 good = _verified(path, data, names, file[ROW_CHECK][:rows])
                 metadata = {key: decode_attr(value) for key, value in file.attrs.items()
                             if key not in _RESERVED_ATTRS}
+                columns, axes = _columns_in(file)
         except (OSError, KeyError, ValueError) as error:
             if isinstance(error, DamagedFile):
                 raise
             raise DamagedFile(path, f"{str(damaged).split(': ', 1)[1]}; the lost part held HDF5's own records "
                                     f"({error}): no row can be recovered") from None
-        columns, axes = _columns_of(padded)
+        if good == 0:
+            raise DamagedFile(path, f"{str(damaged).split(': ', 1)[1]}; no row matches its checksum (the lost "
+                                    "part held data of every row): nothing can be recovered")
+        # The damaged file is kept beside the repaired one: nothing the run wrote is thrown away.
+        shutil.copyfile(path, path.with_name(path.name + ".damaged"))
         _build(path, columns, metadata, {name: values[:good] for name, values in data.items()}, good, axes)
     finally:
         padded.unlink(missing_ok=True)
