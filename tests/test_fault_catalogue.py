@@ -22,6 +22,7 @@ from __future__ import annotations
 import json
 import os
 import pathlib
+import re
 
 import pytest
 
@@ -172,6 +173,45 @@ CASES = {
                            ["sweep", "{tmp}/s.toml", "--out", "{tmp}/out"], 2, ["case 'a'", "sets no key"], "out"),
     "calibrate bad stresses": ({"c.toml": TINY}, ["calibrate", "{tmp}/c.toml", "--stresses-kpa", "1", "-2",
                                                   "--out", "{tmp}/out"], 2, ["--stresses-kpa"], "out"),
+    # Issue 30: wrong before (exit 0 with a wrong result, or a traceback after the bed build).
+    "ring CSV mis-cased column": ({"loads.csv": LOADS.replace("water_kPa", "water_kpa")},
+                                  ["ring", "{tmp}/loads.csv", "--out", "{tmp}/out"], 2,
+                                  ["unknown column(s) 'water_kpa' (did you mean 'water_kPa'?)",
+                                   "moment,angle_deg,pressure_kPa,water_kPa,bedding"], "out"),
+    "plan cell_mm beyond memory": ({"c.toml": TINY.replace("cell_mm = 10", "cell_mm = 1e-6")},
+                                   ["plan", "{tmp}/c.toml"], 2,
+                                   ["coupling.cell_mm = 1e-06 mm is out of range", "must be >= "], None),
+    "run cell_mm beyond memory": ({"c.toml": TINY.replace("cell_mm = 10", "cell_mm = 1e-6")},
+                                  ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                  ["coupling.cell_mm = 1e-06 mm is out of range"], "out"),
+    "disks beyond memory": ({"c.toml": TINY.replace("d_min_mm = 3", "d_min_mm = 0.001").replace("d_max_mm = 5",
+                                                                                               "d_max_mm = 0.002")},
+                            ["plan", "{tmp}/c.toml"], 2, ["strata.particles.d_min_mm = 0.001", "disks"], None),
+    # Issue 30: weak before (a message contradicting itself, the wrong key, a traceback, refused late).
+    "snapshot_every not whole": ({"c.toml": TINY.replace("snapshot_every = 5", "snapshot_every = 5.5")},
+                                 ["config", "{tmp}/c.toml"], 2,
+                                 ["coupling.snapshot_every = 5.5 is out of range: must be a whole number"], None),
+    "snapshot_every beyond LAMMPS's integers": ({"c.toml": TINY.replace("snapshot_every = 5", "snapshot_every = 1e20")},
+                                                ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                                ["coupling.snapshot_every = 1e+20 is out of range: must be a whole "
+                                                 "number <= "], "out"),
+    "grid not dividing the height": ({"c.toml": TINY.replace("cell_mm = 10", "cell_mm = 7")},
+                                     ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                     ["coupling.cell_mm = 7 mm does not divide strata.domain.height_mm = 120 mm"],
+                                     "out"),
+    "interval longer than the duration": ({"c.toml": TINY.replace("interval_s = 0.01", "interval_s = 0.5")},
+                                          ["strata", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                          ["coupling.interval_s = 0.5 s is longer than coupling.duration_s = 0.1 s"],
+                                          "out"),
+    "duration not whole intervals": ({"c.toml": TINY.replace("duration_s = 0.1", "duration_s = 0.105")},
+                                     ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                     ["coupling.duration_s = 0.105 s is not a whole number of",
+                                      "0.1 s (10 intervals) or 0.11 s (11 intervals)"], "out"),
+    "times_s past the duration": ({"c.toml": TINY + "\n[moments]\ntimes_s = [0.0, 0.05, 0.3]\n"},
+                                  ["run", "{tmp}/c.toml", "--out", "{tmp}/out"], 2,
+                                  ["moments.times_s = [0.0, 0.05, 0.3]: [0.3] lie past the run's end"], "out"),
+    "ring CSV binary": ({"loads.csv": b"\x89PNG\r\n\x1a\n\x00\xff\xfe binary"},
+                        ["ring", "{tmp}/loads.csv", "--out", "{tmp}/out"], 2, ["loads.csv: not a text file"], "out"),
 }
 
 
@@ -182,7 +222,10 @@ def _make(tmp: pathlib.Path, files: dict) -> None:
             path.mkdir(parents=True, exist_ok=True)
         else:
             path.parent.mkdir(parents=True, exist_ok=True)
-            path.write_text(text)
+            if isinstance(text, bytes):
+                path.write_bytes(text)
+            else:
+                path.write_text(text)
 
 
 def _nothing_half_written(tmp: pathlib.Path) -> None:
@@ -195,6 +238,13 @@ def _nothing_half_written(tmp: pathlib.Path) -> None:
 
 def test_the_catalogue_has_thirty_cases_here():
     assert len(CASES) >= 30
+
+
+def test_a_count_written_with_a_point_is_that_whole_number(tmp_path, capsys):
+    # Issue 30: "snapshot_every = 5.0" was refused with "= 5 ... must be a whole number".
+    (tmp_path / "c.toml").write_text(TINY.replace("snapshot_every = 5", "snapshot_every = 5.0"))
+    assert main(["config", str(tmp_path / "c.toml")]) == 0
+    assert "is valid" in capsys.readouterr().out
 
 
 @pytest.mark.parametrize("name", list(CASES))
@@ -280,3 +330,139 @@ def test_a_failed_sweep_case_is_recorded_and_the_sweep_goes_on_then_finished_cas
     assert main(["sweep", str(tmp_path / "s.toml"), "--out", str(out), "--quiet", "--case", "a"]) == 3
     assert ran == ["a"]
     _nothing_half_written(tmp_path)
+
+
+# The 61 cases of issue 30's battery on the tiny preset (a hostile user's bad inputs, faults
+# and signals): (family, case, command, exit code, first words of the message, where it is
+# tested). "wrong" and "weak" are the 7 and 14 the issue lists, each fixed; "well" the 40 it
+# found handled well, in its four families (config checks, SIGKILL at seven moments then
+# --resume, a killed MPI rank, a full disk in the leakage). Where: "CASES:<name>" (this
+# file's table, run here), "<file>::<test>", or "battery" (measured by hand in the issue's
+# battery, no automated test: the command is what was run).
+RUN = "cavein run tiny.toml --out runs/t"
+STRATA = "cavein strata tiny.toml --out runs/t"
+DAMAGE = "tests/test_run_damage.py"
+FAULTS = "tests/test_run_faults.py"
+CATALOGUE = [
+    ("wrong", "series.h5 cut in half", "cavein report runs/t (and repair, --resume, open_run)", 2,
+     "cavein report: error: runs/t/series.h5 is damaged: it is cut short",
+     f"{DAMAGE}::test_a_series_cut_in_half_is_refused_by_every_reader_naming_it"),
+    ("wrong", "sector_samples.h5 cut in half", f"{STRATA} --resume", 2,
+     "cavein strata: error: runs/t/sector_samples.h5 is damaged: it is cut short",
+     f"{DAMAGE}::test_sector_samples_cut_in_half_is_refused_by_resume"),
+    ("wrong", "series.h5 missing its last 4 KB", "cavein repair runs/t", 2,
+     "cavein repair: error: runs/t/series.h5 is damaged",
+     f"{DAMAGE}::test_a_cut_tail_is_never_read_as_data_repair_keeps_the_whole_rows"),
+    ("wrong", "ring CSV water_kpa", "cavein ring loads.csv", 2, "cavein ring: error: loads.csv: unknown column(s)",
+     "CASES:ring CSV mis-cased column"),
+    ("wrong", "--force and the user's files in sub-folders", f"{RUN} --force", 0, "ring:",
+     f"{DAMAGE}::test_force_deletes_only_what_the_run_wrote_in_its_subfolders"),
+    ("wrong", "cell_mm = 1e-6", "cavein plan tiny.toml", 2,
+     "cavein plan: error: tiny.toml: coupling.cell_mm = 1e-06 mm is out of range", "CASES:plan cell_mm beyond memory"),
+    ("wrong", "a restart changed in place", f"{STRATA} --resume", 2,
+     "cavein strata: error: runs/t/checkpoint.5.restart is damaged: its sha256 differs",
+     f"{DAMAGE}::test_a_restart_changed_after_its_checkpoint_is_refused_by_resume"),
+    ("weak", "snapshot_every = 5.0", "cavein config tiny.toml", 0, "key",
+     "tests/test_fault_catalogue.py::test_a_count_written_with_a_point_is_that_whole_number"),
+    ("weak", "cell_mm not dividing the height", RUN, 2,
+     "cavein run: error: tiny.toml: coupling.cell_mm = 7 mm does not divide", "CASES:grid not dividing the height"),
+    ("weak", "interval_s > duration_s", STRATA, 2,
+     "cavein strata: error: tiny.toml: coupling.interval_s = 0.5 s is longer than",
+     "CASES:interval longer than the duration"),
+    ("weak", "duration not a whole number of intervals", RUN, 2,
+     "cavein run: error: tiny.toml: coupling.duration_s = 0.105 s is not a whole number",
+     "CASES:duration not whole intervals"),
+    ("weak", "moments.times_s past the duration", RUN, 2,
+     "cavein run: error: tiny.toml: moments.times_s = [0.0, 0.05, 0.3]", "CASES:times_s past the duration"),
+    ("weak", "snapshot_every = 1e20", RUN, 2,
+     "cavein run: error: tiny.toml: coupling.snapshot_every = 1e+20 is out of range",
+     "CASES:snapshot_every beyond LAMMPS's integers"),
+    ("weak", "a truncated or random restart", f"{STRATA} --resume", 2,
+     "cavein strata: error: runs/t/checkpoint.5.restart is damaged",
+     f"{DAMAGE}::test_a_restart_changed_after_its_checkpoint_is_refused_by_resume"),
+    ("weak", "a binary ring CSV", "cavein ring loads.csv", 2, "cavein ring: error: loads.csv: not a text file",
+     "CASES:ring CSV binary"),
+    ("weak", "--resume with a shorter duration", f"{RUN} --resume", 2,
+     "cavein run: error: --resume: coupling.duration_s = 0.03 s is shorter",
+     f"{DAMAGE}::test_resume_with_a_shorter_duration_is_refused"),
+    ("weak", "SIGINT during the bed build", f"{STRATA} (SIGINT)", 5, "cavein strata: stopped by SIGINT",
+     f"{DAMAGE}::test_a_signal_in_the_bed_build_stops_at_once_with_the_interrupt_code"),
+    ("weak", "SIGINT during the report", f"{RUN} (SIGINT in the report)", 5, "cavein run: stopped by SIGINT",
+     "battery"),
+    ("weak", "SIGTERM during the report", "cavein report runs/t (SIGTERM)", 5, "cavein report: stopped by SIGTERM",
+     f"{DAMAGE}::test_sigterm_in_the_report_stops_at_once_and_releases_the_lock"),
+    ("weak", "disk full during the bed build", f"{STRATA} --cache FULL", 4,
+     "cavein strata: error: no space left on the device", "battery"),
+    ("weak", "SIGTERM to mpiexec in the bed build", f"mpiexec -n 2 {STRATA} (SIGTERM)", 5,
+     "cavein strata: stopped by SIGTERM",
+     f"{DAMAGE}::test_a_signal_in_the_bed_build_stops_at_once_with_the_interrupt_code"),
+]
+# Config checks naming the key and its range, paths, run folders, damaged inputs (31).
+_WELL_CASES = ["bare cavein", "config missing", "config is a folder", "config not TOML", "config unknown key",
+               "cell_mm negative, in mm", "kn negative, in N/m", "width inf", "switch quoted", "d_max below d_min, in mm",
+               "times_s not increasing", "ring config_file missing", "empty config", "nearly empty config",
+               "resume and force", "out is a file", "checkpoint.json not JSON", "checkpoint.json keys missing",
+               "checkpoint restart gone", "report on a missing folder", "report on a folder without run.json",
+               "ring loads missing", "ring CSV cell not a number", "ring negative pressure", "ring TOML syntax",
+               "ring key out of range", "ring too few elements", "study ring key out of range", "plan ranks 0",
+               "repair without a series", "sweep unknown case"]
+CATALOGUE += [("well", name, " ".join(["cavein", *CASES[name][1]]).replace("{tmp}/", ""), CASES[name][2],
+               CASES[name][3][0], f"CASES:{name}") for name in _WELL_CASES]
+CATALOGUE += [
+    # SIGKILL at seven moments, then --resume ends with the uninterrupted row count (exit 0).
+    ("well", "SIGKILL between two rows", f"{STRATA} --resume", 0, "leakage run:",
+     "tests/test_user_outputs.py::test_a_run_killed_between_rows_leaves_a_file_any_tool_opens"),
+    ("well", "SIGKILL inside a row", "cavein repair runs/t", 0, "cavein repair:",
+     "tests/test_user_outputs.py::test_a_run_killed_inside_a_row_is_repaired_by_one_command"),
+    ("well", "SIGKILL inside a checkpoint", f"{STRATA} --resume", 0, "leakage run:",
+     f"{FAULTS}::test_a_checkpoint_failing_at_any_file_leaves_the_previous_one_resumable"),
+    ("well", "SIGKILL in the bed build", f"{STRATA} --resume", 0, "leakage run:", "battery"),
+    ("well", "SIGKILL before the first checkpoint", f"{STRATA} --resume", 0, "leakage run:", "battery"),
+    ("well", "SIGKILL inside a snapshot write", f"{STRATA} --resume", 0, "leakage run:", "battery"),
+    ("well", "SIGKILL in the report", f"cavein report runs/t", 0, "moment 1", "battery"),
+    # A killed MPI rank never hung the job.
+    ("well", "a killed MPI rank", f"mpiexec -n 2 {STRATA} (SIGKILL to rank 1)", 9, "", "battery"),
+    # A full disk in the leakage exits 4, and --resume goes on once space is freed.
+    ("well", "disk full in the leakage", f"{STRATA} on a full disk", 4,
+     "cavein strata: error: no space left on the device",
+     f"{FAULTS}::test_a_full_disk_gives_one_message_and_a_resumable_run"),
+]
+
+
+def _readme_exit_codes() -> dict[int, str]:
+    text = (REPO / "README.md").read_text()
+    return {int(code): meaning for code, meaning in re.findall(r"^\| (\d) \| (.+) \|$", text, re.MULTILINE)}
+
+
+def test_the_catalogue_holds_the_61_cases_of_the_battery():
+    families = [family for family, *_ in CATALOGUE]
+    assert len(CATALOGUE) == 61 and len({name for _, name, *_ in CATALOGUE}) == 61
+    assert (families.count("wrong"), families.count("weak"), families.count("well")) == (7, 14, 40)
+
+
+def test_each_catalogued_case_is_where_it_says():
+    for family, name, command, code, words, where in CATALOGUE:
+        if where.startswith("CASES:"):
+            case = CASES[where.removeprefix("CASES:")]
+            assert case[2] == code, name
+            # The first words hold the start of a text the case's run checks (after the
+            # command's and the file's prefixes, which vary with the folder).
+            assert any(text[:12] in words for text in case[3]), (name, words, case[3])
+        elif where != "battery":
+            file, test = where.split("::")
+            assert f"def {test}(" in (REPO / file).read_text(), where
+
+
+def test_the_readme_exit_code_table_is_the_catalogue_s():
+    table = _readme_exit_codes()
+    assert sorted(table) == [0, 1, 2, 3, 4, 5]
+    from coupling import cli
+
+    assert (cli.EXIT_USER, cli.EXIT_STOPPED, cli.EXIT_DISK_FULL, cli.EXIT_INTERRUPTED) == (2, 3, 4, 5)
+    codes = {code for *_, code, _, where in CATALOGUE if where != "battery"} | {3}  # 3: the sweep test below
+    # Every code but 1 (a bug: no case may end in a traceback) is met by a tested case, and
+    # no case ends in a code the table does not explain.
+    assert codes == set(table) - {1}
+    assert all(code in table or code == 9 for *_, code, _, _ in CATALOGUE)  # 9: mpiexec's SIGKILL of a rank
+    assert "interrupt" in table[5].lower() or "SIGTERM" in table[5]
+    assert "disk is full" in table[4]
