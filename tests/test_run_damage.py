@@ -175,10 +175,12 @@ def _requeue_codes() -> set[int]:
     return {int(code) for code in re.findall(r'"\$status" -eq (\d+)', script)}
 
 
-@pytest.mark.parametrize("launcher", [[], ["mpiexec", "-n", "2"]], ids=["serial SIGINT", "mpiexec SIGTERM"])
+# The MPI library's own mpiexec (the one beside the installed cavein), as tests/test_run_faults.py.
+MPIEXEC = str(pathlib.Path(sys.executable).parent / "mpiexec")
+
+
+@pytest.mark.parametrize("launcher", [[], [MPIEXEC, "-n", "2"]], ids=["serial SIGINT", "mpiexec SIGTERM"])
 def test_a_signal_in_the_bed_build_stops_at_once_with_the_interrupt_code(launcher, tmp_path):
-    if launcher and shutil.which("mpiexec") is None:
-        pytest.skip("no mpiexec")
     config = tmp_path / "tiny.toml"
     config.write_text(tiny_text())
     out = tmp_path / "run"

@@ -11,8 +11,8 @@
 # series.h5 and exits with code 5 ("stopped, resumable"); the script then requeues the job,
 # and the next sitting goes on with --resume. An interval of paper.toml takes about
 # 43 000 steps: at 64 ranks well under a minute, so ten minutes is ample. The bed is built
-# in the first sittings and kept in ./beds: SIGTERM there ends the sitting at once (exit 143),
-# the script requeues it too, and --resume continues the build. The level bed's settling and
+# in the first sittings and kept in ./beds: SIGTERM there ends the sitting at once (exit 5,
+# or 143 from an older cavein), the script requeues it too, and --resume continues the build. The level bed's settling and
 # the bonded bed's rest write a checkpoint every 0.02 s and go on from the last one; the cut
 # and the floor servo between them start again from the level bed, so that stage must fit
 # in one sitting (the whole build is at most 54 core-hours by the cost model: under an hour
