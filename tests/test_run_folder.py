@@ -131,6 +131,8 @@ def test_a_folder_holding_a_run_is_refused_then_forced(tiny, tmp_path):
                  "notes.txt"):
         (out / name).parent.mkdir(parents=True, exist_ok=True)
         (out / name).write_text("x")
+    # The snapshot as a run writes it: on the run's list (issue 30: only listed files go).
+    (out / "cavein-files.txt").write_text("snapshots/snapshot_000000.h5\n")
     with pytest.raises(RunFolderError, match="finished, exit status 0") as refused:
         open_folder(out, tiny)
     assert str(out) in str(refused.value) and "--resume" in str(refused.value) and "--force" in str(refused.value)
