@@ -19,7 +19,8 @@ from coupling.study.sweep import load_sweep
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
 
-@pytest.mark.parametrize("name, res_at_least", [("quick", 10.0), ("model_test", 16.0), ("paper", 45.0),
+@pytest.mark.parametrize("name, res_at_least", [("quick", 10.0), ("model_test", 16.0), ("model_test_soilB", 16.0),
+                                                ("model_test_table2_pa", 16.0), ("paper", 45.0),
                                                 ("paper_window", 45.0)])
 def test_presets_are_valid_studies_and_meet_the_particle_size_check(name, res_at_least):
     study = load_study_config(EXAMPLES / f"{name}.toml")
@@ -94,3 +95,21 @@ def test_quick_preset_forms_a_cave_and_redistributes_the_crown_load(tmp_path, be
     assert crown.max() - crown.min() > 0.2 * crown[0]
     summary = json.loads(result.summary.read_text())
     assert len(summary["key_moments"]) >= 3 and summary["ring"] is not None
+
+
+def test_model_test_variants_differ_from_the_model_test_only_in_their_bonds():
+    # The soil-B and 36 Pa presets and the strength map's cases are the model test but for
+    # the bond strength: what the map finds holds for the preset it picks.
+    from coupling.study.sweep import load_sweep
+
+    base = load_study_config(EXAMPLES / "model_test.toml").run
+    others = [load_study_config(EXAMPLES / f"{name}.toml").run for name in ("model_test_soilB", "model_test_table2_pa")]
+    others += [case.config.run for case in load_sweep(EXAMPLES / "strength_map.toml").cases]
+    for run in others:
+        for section in ("domain", "tunnel", "opening", "particles", "contacts"):
+            assert getattr(run.strata, section) == getattr(base.strata, section), section
+        assert (run.coupling.soil, run.coupling.drag_law, run.coupling.cell, run.timestep) == (
+            base.coupling.soil, base.coupling.drag_law, base.coupling.cell, base.timestep)
+    strengths = sorted(c.config.run.strata.bonds.tensile_strength for c in load_sweep(EXAMPLES / "strength_map.toml").cases
+                       if c.config.run.strata.bonds.tensile_stress is None)
+    assert len(strengths) >= 10 and strengths[0] <= 0.5 and strengths[-1] >= 54
