@@ -18,4 +18,4 @@ message(STATUS "LAMMPS/MPI headers: ${CAVEIN_HEADER_DIRS}")
 add_subdirectory(plugin)
 
 # The decks travel inside the package so that an installed cavein finds them.
-install(DIRECTORY lammps_inputs/ DESTINATION coupling/lammps_inputs)
+install(DIRECTORY lammps_inputs/ DESTINATION cavein/coupling/lammps_inputs)

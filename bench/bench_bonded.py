@@ -26,11 +26,11 @@ import time
 
 import numpy as np
 
-import coupling  # noqa: F401  (loads libmpi)
+import cavein.coupling  # noqa: F401  (loads libmpi)
 import lammps
 
-from coupling.lammps.contacts import bond_counts
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.lammps.contacts import bond_counts
+from cavein.coupling.lammps.plugin import load_plugin
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path[:0] = [str(HERE), str(HERE.parent / "tests")]

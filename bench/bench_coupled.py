@@ -44,7 +44,7 @@ TINY = HERE.parent / "examples" / "tiny.toml"
 
 
 def run_config():
-    from coupling.config.run import CouplingSettings, RunConfig
+    from cavein.coupling.config.run import CouplingSettings, RunConfig
 
     return RunConfig(strata=bench_config(), coupling=CouplingSettings(cell=0.02))
 
@@ -52,10 +52,10 @@ def run_config():
 def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path, deck: str = "strata_leak.in"):
     """An instance set up as ``run_leakage`` sets it up, the wall open, the first field in
     (``deck``: ``strata_leak_regions.in`` for the leakage deck before issue 18's lean step)."""
-    from coupling.lammps.decks import run_deck
-    from coupling.engines.lammps import leak_variables, open_wall
-    from coupling.lammps.plugin import DarcyDragFix
-    from coupling.strata.bed import open_bed
+    from cavein.coupling.lammps.decks import run_deck
+    from cavein.coupling.engines.lammps import leak_variables, open_wall
+    from cavein.coupling.lammps.plugin import DarcyDragFix
+    from cavein.coupling.strata.bed import open_bed
 
     lmp, library = open_bed(config.strata, bed, log=log, comm=comm, setup=False)
     (scratch / "dumps").mkdir(exist_ok=True)   # the deck's dump writes step 0 regardless
@@ -74,7 +74,7 @@ def start(config, bed, setup, comm, log: pathlib.Path, scratch: pathlib.Path, de
 
 def hand_over(fix, setup, comm, config, parts: dict) -> None:
     """One coupling step, as in ``run_leakage``, each part's wall time added to ``parts``."""
-    from coupling.leakage.flow import cell_fields, solve_flow
+    from cavein.coupling.leakage.flow import cell_fields, solve_flow
 
     rank = 0 if comm is None else comm.rank
     t0 = time.perf_counter()
@@ -99,10 +99,10 @@ def hand_over(fix, setup, comm, config, parts: dict) -> None:
 
 def records(lmp, fix, config, layers, comm) -> None:
     """``run_leakage``'s per-interval records (their values are not needed here)."""
-    from coupling.lammps.contacts import bond_counts
-    from coupling.leakage.monitor import layer_settlement
-    from coupling.lammps.wall import wall_contacts
-    from coupling.strata.sectors import sector_loads
+    from cavein.coupling.lammps.contacts import bond_counts
+    from cavein.coupling.leakage.monitor import layer_settlement
+    from cavein.coupling.lammps.wall import wall_contacts
+    from cavein.coupling.strata.sectors import sector_loads
 
     lmp.extract_compute("max_speed", 0, 0)
     lmp.extract_compute("soil_mass", 0, 0)
@@ -119,11 +119,11 @@ def spread(values) -> dict[str, float]:
 
 
 def ranks_run(args) -> dict:
-    import coupling  # noqa: F401  (loads libmpi)
+    import cavein.coupling  # noqa: F401  (loads libmpi)
     from mpi4py import MPI
 
-    from coupling.leakage.flow import flow_setup
-    from coupling.leakage.monitor import pick_layers
+    from cavein.coupling.leakage.flow import flow_setup
+    from cavein.coupling.leakage.monitor import pick_layers
 
     comm = MPI.COMM_WORLD
     _, bed, _ = bench_bed(args.cache, comm)
@@ -188,12 +188,12 @@ def ranks_run(args) -> dict:
 
 def tiny_run(args) -> dict:
     """``run_leakage`` on examples/tiny.toml, all of it (outputs included), on this process's ranks."""
-    import coupling  # noqa: F401
+    import cavein.coupling  # noqa: F401
     from mpi4py import MPI
 
-    from coupling.leakage.run import run_leakage
-    from coupling.config.run import load_run_config
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.leakage.run import run_leakage
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.strata.bed import build_bed
 
     comm = MPI.COMM_WORLD
     config = load_run_config(TINY)
@@ -233,7 +233,7 @@ def main() -> None:
         if MPI.COMM_WORLD.rank == 0:
             print(json.dumps(report))
         return
-    subprocess.run([sys.executable, "-c", "import sys, pathlib; sys.path.insert(0, %r); import coupling; "
+    subprocess.run([sys.executable, "-c", "import sys, pathlib; sys.path.insert(0, %r); import cavein.coupling; "
                     "from bench_strata import bench_bed; bench_bed(pathlib.Path(%r))"
                     % (str(HERE), str(args.cache))], check=True, env=os.environ)
     runs = {"1": launch(1, args, "--ranks-run"), "2": launch(2, args, "--ranks-run")}

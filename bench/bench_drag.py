@@ -24,10 +24,10 @@ import time
 
 import numpy as np
 
-import coupling  # noqa: F401  (loads libmpi)
+import cavein.coupling  # noqa: F401  (loads libmpi)
 import lammps
 
-from coupling.lammps.plugin import DarcyDragFix, load_plugin
+from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
 
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[1] / "tests"))
 from disk_beds import DECK_HEAD, write_disk_data  # noqa: E402

@@ -60,13 +60,13 @@ def main() -> None:
     if args.steps < 10 or args.repeats < 2:
         parser.error(f"--steps {args.steps} (>= 10), --repeats {args.repeats} (>= 2)")
 
-    import coupling  # noqa: F401  (loads libmpi)
+    import cavein.coupling  # noqa: F401  (loads libmpi)
 
     from bench_coupled import start
     from bench_polydisperse import neighbour_stats, spread
-    from coupling.leakage.flow import flow_setup
-    from coupling.config.run import load_run_config
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.leakage.flow import flow_setup
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.strata.bed import build_bed
 
     config = load_run_config(args.config)
     bed = build_bed(config.strata, args.cache.resolve())

@@ -22,10 +22,10 @@ import time
 import numpy as np
 from scipy.sparse.linalg import splu, spsolve
 
-import coupling.flow.darcy as flow
-from coupling.flow.darcy import build_tunnel_flow
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry, opening_arc
+import cavein.coupling.flow.darcy as flow
+from cavein.coupling.flow.darcy import build_tunnel_flow
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry, opening_arc
 
 try:
     import pyamg

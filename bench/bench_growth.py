@@ -58,7 +58,7 @@ def resident_bytes() -> int:
 
 
 def memory_run(atoms: int, steps: int) -> dict:
-    import coupling  # noqa: F401
+    import cavein.coupling  # noqa: F401
     import lammps  # noqa: F401
 
     before = resident_bytes()

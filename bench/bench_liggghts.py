@@ -39,9 +39,9 @@ def child_cpu_seconds(pid: int) -> float:
 
 
 def start_engines(config, cache: pathlib.Path, scratch: pathlib.Path):
-    from coupling.engines import open_engine
-    from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.engines import open_engine
+    from cavein.coupling.leakage.flow import cell_fields, flow_setup, solve_flow
+    from cavein.coupling.strata.bed import build_bed
 
     bed = build_bed(config.strata, cache)
     setup = flow_setup(config, bed.porosity)
@@ -62,7 +62,7 @@ def start_engines(config, cache: pathlib.Path, scratch: pathlib.Path):
 def measure(args) -> dict:
     import dataclasses
 
-    from coupling.config.run import load_run_config
+    from cavein.coupling.config.run import load_run_config
 
     config = load_run_config(args.config)
     # Dumps and thermo only at the end of a long run: they are not what is measured.

@@ -35,13 +35,13 @@ QUICK = HERE.parent / "examples" / "quick.toml"
 
 
 def ranks_run(args) -> dict:
-    import coupling  # noqa: F401  (loads libmpi)
+    import cavein.coupling  # noqa: F401  (loads libmpi)
     from mpi4py import MPI
 
     from bench_coupled import start
-    from coupling.leakage.flow import flow_setup
-    from coupling.config.run import load_run_config
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.leakage.flow import flow_setup
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.strata.bed import build_bed
 
     comm = MPI.COMM_WORLD
     config = load_run_config(args.config)
@@ -119,8 +119,8 @@ def main() -> None:
             print(json.dumps(report))
         return
     # The bed first, serially, outside any timing.
-    subprocess.run([sys.executable, "-c", "import coupling, pathlib; from coupling.config.run import "
-                    "load_run_config; from coupling.strata.bed import build_bed; "
+    subprocess.run([sys.executable, "-c", "import cavein.coupling, pathlib; from cavein.coupling.config.run import "
+                    "load_run_config; from cavein.coupling.strata.bed import build_bed; "
                     f"build_bed(load_run_config(pathlib.Path({str(args.config)!r})).strata, "
                     f"pathlib.Path({str(args.cache)!r}))"], check=True, env=os.environ)
     launches = []

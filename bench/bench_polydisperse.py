@@ -30,7 +30,7 @@ import sys
 import tempfile
 import time
 
-import coupling  # noqa: F401  (loads libmpi)
+import cavein.coupling  # noqa: F401  (loads libmpi)
 
 HERE = pathlib.Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
@@ -44,7 +44,7 @@ BOND = "tolerance 0.1 tensile 36 shear 36"   # paper.toml's bonds (N; gap tolera
 
 def small_model(d_min: float, d_max: float, atoms: int):
     """A strata config whose box holds about ``atoms`` disks around a tunnel 4 d_max wide."""
-    from coupling.config.strata import Domain, Opening, Particles, StrataConfig, Tunnel
+    from cavein.coupling.config.strata import Domain, Opening, Particles, StrataConfig, Tunnel
 
     mean_area = math.pi / 4 * (d_min ** 2 + d_min * d_max + d_max ** 2) / 3
     tunnel = 4 * d_max
@@ -61,11 +61,11 @@ def pack(config, folder: pathlib.Path) -> float:
     floor servo); returns its wall seconds. Writes ``folder/bed.data``."""
     import lammps
 
-    from coupling.lammps.decks import run_deck
-    from coupling.lammps.data_files import write_disk_data
-    from coupling.lammps.plugin import load_plugin
-    from coupling.strata.bed import pack_variables, tunnel_variables
-    from coupling.strata.packing import loose_cloud
+    from cavein.coupling.lammps.decks import run_deck
+    from cavein.coupling.lammps.data_files import write_disk_data
+    from cavein.coupling.lammps.plugin import load_plugin
+    from cavein.coupling.strata.bed import pack_variables, tunnel_variables
+    from cavein.coupling.strata.packing import loose_cloud
 
     start = time.perf_counter()
     folder.mkdir(parents=True, exist_ok=True)
@@ -93,7 +93,7 @@ def pack(config, folder: pathlib.Path) -> float:
 
 def granular_deck(config, data: pathlib.Path) -> str:
     """LAMMPS alone on the bed: the contact law of linear_contacts.in in pair granular's words."""
-    from coupling.strata.bed import model_variables
+    from cavein.coupling.strata.bed import model_variables
 
     v = model_variables(config)
     wall = (f"granular hooke {v['wall_kn']} 0.0 tangential linear_history {v['wall_ks']} 0.0 "
@@ -125,9 +125,9 @@ timestep {v['dt']}
 def start(case: str, config, data: pathlib.Path, log: pathlib.Path):
     import lammps
 
-    from coupling.lammps.decks import run_deck
-    from coupling.lammps.plugin import load_plugin
-    from coupling.strata.bed import model_variables
+    from cavein.coupling.lammps.decks import run_deck
+    from cavein.coupling.lammps.plugin import load_plugin
+    from cavein.coupling.strata.bed import model_variables
 
     lmp = lammps.lammps(cmdargs=["-log", str(log), "-screen", "none", "-nocite"])
     if case == "granular":
@@ -176,7 +176,7 @@ def main() -> None:
     if args.atoms < 500:
         parser.error(f"--atoms = {args.atoms}: must be >= 500 (a bed around a tunnel)")
 
-    from coupling.config.timestep import stable_timestep
+    from cavein.coupling.config.timestep import stable_timestep
 
     workdir = pathlib.Path(tempfile.mkdtemp(prefix="cavein-bench-poly-"))
     models = {name: small_model(*SIZES[name], args.atoms) for name in SIZES}
@@ -195,7 +195,7 @@ def main() -> None:
             cpu[case].append(time.process_time() - c0)
     for lmp in instances.values():     # one untimed block each: the logs end on LAMMPS' breakdown
         lmp.command(f"run {args.steps} pre no post yes")
-    from coupling.lammps.contacts import bond_counts
+    from cavein.coupling.lammps.contacts import bond_counts
 
     bonds = {case: bond_counts(instances[case])["intact"] for case in cases if case.endswith("/bonded")}
     for lmp in instances.values():

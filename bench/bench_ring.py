@@ -13,11 +13,11 @@ import json
 import time
 from pathlib import Path
 
-from structural.config import RingConfig
-from structural.loads import LoadTable
-from structural.model import RingModel
-from structural.sequence import analyse
-from structural.tomlconfig import read_config
+from cavein.structural.config import RingConfig
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import RingModel
+from cavein.structural.sequence import analyse
+from cavein.structural.tomlconfig import read_config
 
 HERE = Path(__file__).resolve().parents[1] / "examples" / "ring"
 

@@ -1,5 +1,5 @@
 """What closing ``series.h5`` between rows costs: the time of one row of the leakage run's
-columns appended by :class:`coupling.output.series.TimeSeriesWriter` (opened in SWMR mode,
+columns appended by :class:`cavein.coupling.output.series.TimeSeriesWriter` (opened in SWMR mode,
 written, flushed, closed), against the same row written to a file held open in SWMR mode
 (how the writer worked before). Usage: ``python bench/bench_series.py [--rows N] [--out F]``.
 """
@@ -15,9 +15,9 @@ import h5py
 import numpy as np
 
 from bench_json import emit
-from coupling.leakage.outputs import LAYER_AXIS, SECTOR_AXIS, series_columns
-from coupling.output.series import ROW_COUNT, Axis, TimeSeriesWriter
-from structural.angles import SECTOR_ANGLES
+from cavein.coupling.leakage.outputs import LAYER_AXIS, SECTOR_AXIS, series_columns
+from cavein.coupling.output.series import ROW_COUNT, Axis, TimeSeriesWriter
+from cavein.structural.angles import SECTOR_ANGLES
 
 
 def _row(columns, k: int) -> dict:

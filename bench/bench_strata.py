@@ -36,14 +36,14 @@ MPIEXEC = pathlib.Path(sys.executable).parent / "mpiexec"
 
 def bench_config():
     """The paper's box and tunnel, disks coarse enough for ~14k of them (RES just above 10)."""
-    from coupling.config.strata import Particles, StrataConfig
+    from cavein.coupling.config.strata import Particles, StrataConfig
 
     return StrataConfig(particles=Particles(d_min=0.004, d_max=0.008))
 
 
 def bench_bed(cache: pathlib.Path, comm=None):
     """The bench bed from ``cache`` (built on first use) and the seconds its first build took."""
-    from coupling.strata.bed import build_bed, load_bed
+    from cavein.coupling.strata.bed import build_bed, load_bed
 
     config = bench_config()
     folder = cache / f"bed-{config.bed_key()}"
@@ -64,8 +64,8 @@ def bench_bed(cache: pathlib.Path, comm=None):
 
 def open_case(config, bed, source: str, comm, processors: str | None, log: pathlib.Path | None):
     """``open_bed``'s instance, with an optional ``processors`` layout before the box exists."""
-    from coupling.lammps.decks import run_deck
-    from coupling.strata.bed import model_variables, open_bed
+    from cavein.coupling.lammps.decks import run_deck
+    from cavein.coupling.strata.bed import model_variables, open_bed
 
     lmp, library = open_bed(config, bed, log=log, comm=comm, setup=False)
     if processors:
@@ -102,10 +102,10 @@ def timing_breakdown(log: pathlib.Path) -> dict[str, float]:
 
 def ranks_run(args) -> dict:
     """Measure on the ranks this process has (``MPI.COMM_WORLD``)."""
-    import coupling  # noqa: F401  (loads libmpi)
+    import cavein.coupling  # noqa: F401  (loads libmpi)
     from mpi4py import MPI
 
-    from coupling.lammps.contacts import bond_counts
+    from cavein.coupling.lammps.contacts import bond_counts
 
     comm = MPI.COMM_WORLD
     config, bed, build = bench_bed(args.cache, comm)
@@ -201,7 +201,7 @@ def main() -> None:
         return
     # Build (or find) the bed first, serially, so that no timed run includes it.
     launch_build = [sys.executable, "-c",
-                    "import sys, pathlib; sys.path.insert(0, %r); import coupling; "
+                    "import sys, pathlib; sys.path.insert(0, %r); import cavein.coupling; "
                     "from bench_strata import bench_bed; bench_bed(pathlib.Path(%r))"
                     % (str(HERE), str(args.cache))]
     subprocess.run(launch_build, check=True, env=os.environ)

@@ -22,9 +22,9 @@ RANKS = (16, 64, 256)
 
 def paper_numbers() -> dict:
     """Particles, timestep and steps of the paper preset (no LAMMPS needed)."""
-    from coupling.config.run import load_run_config
-    from coupling.strata import bed
-    from coupling.strata.packing import diameters_for_porosity
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.strata import bed
+    from cavein.coupling.strata.packing import diameters_for_porosity
 
     config = load_run_config(PAPER)
     disks = diameters_for_porosity(config.strata, np.random.default_rng(config.strata.particles.seed)).size

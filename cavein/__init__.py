@@ -6,7 +6,7 @@ and :mod:`structural` (the segmental ring); this package is the short way in.
 
 Functions
 ---------
-load_config(path) -> coupling.config.study.StudyConfig
+load_config(path) -> cavein.coupling.config.study.StudyConfig
     Read and check a study config (TOML), as ``cavein run`` does before any work.
 run(config, out, ...) -> Run
     The whole study, as ``cavein run CONFIG --out OUT``: the run directory ``out``, opened.
@@ -34,6 +34,6 @@ A notebook, after ``cavein run examples/tiny.toml --out runs/tiny``::
 """
 from cavein.rundir import Run, open_run
 from cavein.study import load_config, run
-from coupling import __version__
+from cavein.coupling import __version__
 
 __all__ = ["Run", "__version__", "load_config", "open_run", "run"]

@@ -1,7 +1,7 @@
-"""``python -m cavein``: the ``cavein`` command line (:func:`coupling.cli.main`)."""
+"""``python -m cavein``: the ``cavein`` command line (:func:`cavein.coupling.cli.main`)."""
 import sys
 
-from coupling.cli import main
+from cavein.coupling.cli import main
 
 if __name__ == "__main__":
     sys.exit(main())

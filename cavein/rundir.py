@@ -2,7 +2,7 @@
 :class:`Run` with the series as numpy, pandas or xarray, the key moments, the ring's result
 and the config.
 
-What it reads (see :mod:`coupling.study.run` for the whole layout)::
+What it reads (see :mod:`cavein.coupling.study.run` for the whole layout)::
 
     DIR/series.h5          one row per coupling interval (required)
     DIR/summary.json       key moments, config, figures (written by the post-processing)
@@ -22,7 +22,7 @@ Examples
 A made-up two-row run folder (a real one is written by ``cavein run``):
 
 >>> import tempfile, pathlib
->>> from coupling.output.series import Column, TimeSeriesWriter
+>>> from cavein.coupling.output.series import Column, TimeSeriesWriter
 >>> folder = pathlib.Path(tempfile.mkdtemp())
 >>> columns = [Column("time_s", "s"), Column("sector_pressure_kpa", "kPa", 12),
 ...            Column("layer_settlement_m", "m", 2), Column("inrush_count", "1", dtype="int64")]
@@ -53,10 +53,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from coupling.leakage.moments import KeyMoment
-from coupling.output.series import TimeSeries, read_time_series
-from structural.angles import SECTOR_ANGLES
-from structural.results import RingResult
+from cavein.coupling.leakage.moments import KeyMoment
+from cavein.coupling.output.series import TimeSeries, read_time_series
+from cavein.structural.angles import SECTOR_ANGLES
+from cavein.structural.results import RingResult
 
 EXTRA = "analysis"  # the optional dependencies of pyproject.toml that bring pandas and xarray
 TIME, SECTOR, LAYER = "time", "sector_angle", "layer"
@@ -83,7 +83,7 @@ class Run:
     ----------
     folder : pathlib.Path
         The run directory.
-    series : coupling.output.series.TimeSeries
+    series : cavein.coupling.output.series.TimeSeries
         The columns as numpy arrays (``series["time_s"]``), their ``units`` and the file's
         ``metadata``.
     layer_heights_m : tuple of float
@@ -91,9 +91,9 @@ class Run:
         ``layer_*`` columns.
     summary : dict or None
         ``summary.json`` (None when the post-processing has not run).
-    moments : list of coupling.leakage.moments.KeyMoment
+    moments : list of cavein.coupling.leakage.moments.KeyMoment
         The key moments the post-processing found, in order (``row`` is their series row).
-    ring : structural.results.RingResult or None
+    ring : cavein.structural.results.RingResult or None
         The ring at the key moments (``ring/ring.json``).
     config : dict
         The config of the run: ``config.toml`` in the folder if the run copied it, else the

@@ -7,8 +7,8 @@ import pathlib
 from mpi4py import MPI
 
 from cavein.rundir import Run, open_run
-from coupling.config.study import StudyConfig, load_study_config
-from coupling.study.run import run_study
+from cavein.coupling.config.study import StudyConfig, load_study_config
+from cavein.coupling.study.run import run_study
 
 
 def load_config(path: str | os.PathLike) -> StudyConfig:
@@ -24,7 +24,7 @@ def load_config(path: str | os.PathLike) -> StudyConfig:
 
     Returns
     -------
-    coupling.config.study.StudyConfig
+    cavein.coupling.config.study.StudyConfig
         The checked config (SI inside); ``.document`` is the TOML as read.
 
     Examples
@@ -63,13 +63,13 @@ def run(config: StudyConfig | str | os.PathLike, out: str | os.PathLike, *, cach
     comm : mpi4py communicator, optional
         Default ``MPI.COMM_WORLD``, as the command: serial, or every rank of ``mpiexec -n N``.
     **options
-        Passed on to :func:`coupling.study.run.run_study`.
+        Passed on to :func:`cavein.coupling.study.run.run_study`.
 
     Returns
     -------
     Run or None
         The finished run opened with :func:`open_run` on rank 0; None on the other ranks.
-        A run that stops early raises :class:`coupling.leakage.run.RunStopped`; its outputs
+        A run that stops early raises :class:`cavein.coupling.leakage.run.RunStopped`; its outputs
         up to the last interval stay in ``out`` and open with :func:`open_run`.
     """
     if not isinstance(config, StudyConfig):

@@ -6,7 +6,7 @@ talks to LAMMPS), ``strata`` (the DEM soil), ``engines`` (LAMMPS, LIGGGHTS), ``o
 Importing the package loads the MPI library that LAMMPS was linked against, so that
 ``import lammps`` works afterwards without LD_LIBRARY_PATH.
 """
-from coupling._libmpi import load_libmpi
+from cavein.coupling._libmpi import load_libmpi
 
 load_libmpi()
 

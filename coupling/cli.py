@@ -19,30 +19,30 @@ import sys
 
 from mpi4py import MPI
 
-import coupling
-from coupling.config.moments import MomentSettings
-from coupling.config.run import CouplingSettings, load_run_config
-from coupling.config.strata import STRATA_SECTIONS
-from coupling.config.study import (ReportSettings, StudyConfig, inline_ring_file, load_study_config,
+import cavein.coupling
+from cavein.coupling.config.moments import MomentSettings
+from cavein.coupling.config.run import CouplingSettings, load_run_config
+from cavein.coupling.config.strata import STRATA_SECTIONS
+from cavein.coupling.config.study import (ReportSettings, StudyConfig, inline_ring_file, load_study_config,
                                    study_config_from_toml)
-from coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput, refuse_unsized
-from coupling.demo import HeaveDemo, run_demo
-from coupling.lammps.plugin import plugin_path
-from coupling.leakage.run import RunStopped, run_leakage
-from coupling.leakage import signals as stop_signals
-from coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint, stop_at_once
-from coupling.output.atomic import DiskFull, free_bytes, is_disk_full
-from coupling.output.lock import RunLock
-from coupling.output.record import read_record
-from coupling.output.rundir import RunFolder
-from coupling.output.series import export_csv, truncate_time_series
-from coupling.report import ring_figures
-from coupling.strata.calibrate_cli import register as register_calibrate
-from coupling.study.run import postprocess, run_study
-from coupling.study.sweep import failed_cases, load_sweep, run_sweep
-from structural.cli import register as register_ring
-from structural.config import SECTIONS as RING_SECTIONS, LayoutKeys, RingConfig
-from structural.tomlio import describe_keys, read_toml_file
+from cavein.coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput, refuse_unsized
+from cavein.coupling.demo import HeaveDemo, run_demo
+from cavein.coupling.lammps.plugin import plugin_path
+from cavein.coupling.leakage.run import RunStopped, run_leakage
+from cavein.coupling.leakage import signals as stop_signals
+from cavein.coupling.leakage.signals import EXIT_INTERRUPTED, RunInterrupted, last_words, resume_hint, stop_at_once
+from cavein.coupling.output.atomic import DiskFull, free_bytes, is_disk_full
+from cavein.coupling.output.lock import RunLock
+from cavein.coupling.output.record import read_record
+from cavein.coupling.output.rundir import RunFolder
+from cavein.coupling.output.series import export_csv, truncate_time_series
+from cavein.coupling.report import ring_figures
+from cavein.coupling.strata.calibrate_cli import register as register_calibrate
+from cavein.coupling.study.run import postprocess, run_study
+from cavein.coupling.study.sweep import failed_cases, load_sweep, run_sweep
+from cavein.structural.cli import register as register_ring
+from cavein.structural.config import SECTIONS as RING_SECTIONS, LayoutKeys, RingConfig
+from cavein.structural.tomlio import describe_keys, read_toml_file
 
 
 def _plugin_path(args: argparse.Namespace) -> int:
@@ -317,7 +317,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="cavein",
         description="Leakage-induced collapse of segmental shield tunnels: coupled DEM-Darcy "
                     "strata on LAMMPS and a nonlinear segmental ring on scikit-fem.")
-    parser.add_argument("--version", action="version", version=f"cavein {coupling.__version__}")
+    parser.add_argument("--version", action="version", version=f"cavein {cavein.coupling.__version__}")
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     path = commands.add_parser(

@@ -26,15 +26,15 @@ import lammps
 import numpy as np
 from tqdm.auto import tqdm
 
-from coupling.flow.darcy import BoundaryHeads, solve_darcy
-from coupling.flow.permeability import (SOILS, KozenyCarman, conductivity_from_solid_fraction,
+from cavein.coupling.flow.darcy import BoundaryHeads, solve_darcy
+from cavein.coupling.flow.permeability import (SOILS, KozenyCarman, conductivity_from_solid_fraction,
                                         porosity_3d_from_area)
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.grid import CellGrid
-from coupling.lammps.data_files import write_disk_data
-from coupling.lammps.decks import run_deck
-from coupling.lammps.plugin import DarcyDragFix, load_plugin
-from coupling.output.atomic import write_json_atomic
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.lammps.data_files import write_disk_data
+from cavein.coupling.lammps.decks import run_deck
+from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
+from cavein.coupling.output.atomic import write_json_atomic
 
 RHO_W = GAMMA_W / 9.81
 

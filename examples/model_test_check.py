@@ -24,9 +24,9 @@ import sys
 
 import numpy as np
 
-from coupling.config.run import load_run_config
-from coupling.output.series import read_time_series
-from coupling.report.run_data import read_dump
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.report.run_data import read_dump
 
 START_SETTLING = 1e-3   # m: a layer has started to settle
 PLATEAU_SHARE = 0.1     # of the peak inrush rate

@@ -29,4 +29,4 @@ if(NOT APPLE)
   target_link_options(caveinplugin PRIVATE "-Wl,--allow-shlib-undefined")
 endif()
 
-install(TARGETS caveinplugin LIBRARY DESTINATION coupling/_plugin)
+install(TARGETS caveinplugin LIBRARY DESTINATION cavein/coupling/_plugin)

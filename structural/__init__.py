@@ -22,20 +22,20 @@ RingModel, follow_path, integrate, critical_pressure
 Examples
 --------
 >>> import numpy as np
->>> import structural
->>> table = structural.LoadTable((structural.LoadState(1, pressure_kpa=np.full(12, 8.0)),))
->>> structural.analyse(structural.RingConfig(), table).moments[0].collapsed
+>>> import cavein.structural
+>>> table = cavein.structural.LoadTable((cavein.structural.LoadState(1, pressure_kpa=np.full(12, 8.0)),))
+>>> cavein.structural.analyse(cavein.structural.RingConfig(), table).moments[0].collapsed
 False
 """
-from structural.buckling import critical_pressure
-from structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
-from structural.dynamic import integrate
-from structural.loads import LoadState, LoadTable
-from structural.model import LoadLevel, RingModel
-from structural.results import MomentRecord, NodeRecord, RingResult
-from structural.sequence import analyse
-from structural.static import follow_path
-from structural.tomlconfig import read_config
+from cavein.structural.buckling import critical_pressure
+from cavein.structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
+from cavein.structural.dynamic import integrate
+from cavein.structural.loads import LoadState, LoadTable
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import MomentRecord, NodeRecord, RingResult
+from cavein.structural.sequence import analyse
+from cavein.structural.static import follow_path
+from cavein.structural.tomlconfig import read_config
 
 __all__ = ["Geometry", "Joints", "Layout", "Lining", "Loading", "RingConfig", "Soil", "Solver",
            "LoadState", "LoadTable", "LoadLevel", "RingModel", "MomentRecord", "NodeRecord",

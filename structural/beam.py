@@ -12,9 +12,9 @@ element (reduced integration against locking of the curved ring).
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig, Lining
->>> from structural.mesh import RingMesh
->>> from structural.section import make_section
+>>> from cavein.structural.config import RingConfig, Lining
+>>> from cavein.structural.mesh import RingMesh
+>>> from cavein.structural.section import make_section
 >>> cfg = RingConfig(lining=Lining(section="elastic"))
 >>> mesh = RingMesh.build(cfg)
 >>> beam = SegmentBeam(mesh, make_section(cfg.lining, cfg.geometry))
@@ -33,8 +33,8 @@ import numpy as np
 from scipy import sparse
 from skfem import BilinearForm, LinearForm
 
-from structural.mesh import RingMesh
-from structural.section import SectionResponse, SectionState
+from cavein.structural.mesh import RingMesh
+from cavein.structural.section import SectionResponse, SectionState
 
 
 @LinearForm

@@ -9,7 +9,7 @@ at 90 % of the first estimate.
 
 Examples
 --------
->>> from structural.config import RingConfig, Joints, Soil, Lining, Layout
+>>> from cavein.structural.config import RingConfig, Joints, Soil, Lining, Layout
 >>> cfg = RingConfig(joints=Joints(model="rigid"), soil=Soil(springs=False),
 ...                  lining=Lining(section="elastic"))
 >>> q = critical_pressure(RingModel(cfg), 1e3)
@@ -21,8 +21,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import eig
 
-from structural.model import LoadLevel, RingModel
-from structural.static import newton
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.static import newton
 
 
 def _level(model, p, u):

@@ -1,7 +1,7 @@
 """``cavein ring LOADS.csv --config RING.toml --out DIR``: the segmental ring under a load sequence.
 
 Writes into DIR: ``ring.json`` (the result, the config and the software versions),
-``nodes.csv`` (every node at every analysed moment, see :mod:`structural.outputs`) and, when
+``nodes.csv`` (every node at every analysed moment, see :mod:`cavein.structural.outputs`) and, when
 the command is registered with a figure drawer (``cavein`` registers the report's), figures
 14-16 of the paper (internal forces, collapse curve, deformed ring) as PNG and SVG.
 
@@ -21,12 +21,12 @@ import os
 import sys
 from pathlib import Path
 
-from structural.config import RingConfig
-from structural.loads import LoadTable
-from structural.model import RingModel
-from structural.outputs import write_ring_outputs
-from structural.sequence import analyse
-from structural.tomlconfig import read_config
+from cavein.structural.config import RingConfig
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import RingModel
+from cavein.structural.outputs import write_ring_outputs
+from cavein.structural.sequence import analyse
+from cavein.structural.tomlconfig import read_config
 
 
 def run(args: argparse.Namespace) -> int:
@@ -85,7 +85,7 @@ def register(subparsers, figures=None) -> None:
 
     ``figures``: ``figures(result, config, out_dir)`` draws figures 14-16 and returns them
     (records with a ``png`` path); None: the command writes only its data files. The ring
-    package draws nothing itself: the figures belong to the report (:mod:`coupling.report`).
+    package draws nothing itself: the figures belong to the report (:mod:`cavein.coupling.report`).
     """
     p = subparsers.add_parser("ring", help="nonlinear segmental ring under a sequence of earth-pressure moments",
                               description=__doc__.splitlines()[0])

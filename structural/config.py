@@ -5,11 +5,11 @@ data the lining modulus is the prototype's C55 concrete modulus (35.5 GPa)
 divided by the similarity ratio 50 (stress ratio of the model), i.e. 0.71 GPa;
 the reinforcement follows the same stress similarity (E and yield stress / 50).
 
-Each field is set by one TOML key, declared with it (:func:`structural.tomlio.key`): the key
+Each field is set by one TOML key, declared with it (:func:`cavein.structural.tomlio.key`): the key
 as written (its unit in its name), the factor to SI and the values it allows, in the key's
-unit. The ring's key table, the key list of :mod:`structural.tomlconfig`, the names in error
+unit. The ring's key table, the key list of :mod:`cavein.structural.tomlconfig`, the names in error
 messages and the rows of ``cavein config`` are made from these fields (the key list is in
-:mod:`structural.tomlconfig`). Rules across keys are in the records' ``__post_init__``.
+:mod:`cavein.structural.tomlconfig`). Rules across keys are in the records' ``__post_init__``.
 
 Examples
 --------
@@ -28,7 +28,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from structural.tomlio import (Allowed, above, at_least, check_keys, key, listed, one_of, refuse, setting, switch,
+from cavein.structural.tomlio import (Allowed, above, at_least, check_keys, key, listed, one_of, refuse, setting, switch,
                                whole, within)
 
 SHANGHAI_SEGMENTS_DEG = (16.0, 65.0, 65.0, 84.0, 65.0, 65.0)
@@ -305,7 +305,7 @@ class Loading:
 class Solver:
     """Discretisation and solver controls.
 
-    Collapse is a loss of equilibrium (see :mod:`structural.sequence`): a
+    Collapse is a loss of equilibrium (see :mod:`cavein.structural.sequence`): a
     limit point, a tangent that loses positive definiteness (lowest
     eigenfrequency below ``stability_ratio`` of the ring's lowest bending
     frequency), a dynamic runaway (convergence past

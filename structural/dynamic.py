@@ -9,8 +9,8 @@ mode (``n = 2``, ``omega^2 = 36 E I / (5 rho A R^4)``).
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig, Joints, Soil, Lining
->>> from structural.model import RingModel, LoadLevel
+>>> from cavein.structural.config import RingConfig, Joints, Soil, Lining
+>>> from cavein.structural.model import RingModel, LoadLevel
 >>> model = RingModel(RingConfig(joints=Joints(model="rigid"), soil=Soil(springs=False),
 ...                              lining=Lining(section="elastic")))
 >>> out = integrate(model, np.zeros(model.mesh.n_dofs), model.initial_state(),
@@ -28,8 +28,8 @@ import numpy as np
 from scipy.sparse.linalg import spsolve
 from skfem import BilinearForm
 
-from structural.model import Evaluation, LoadLevel, ModelState, RingModel
-from structural.static import _solve
+from cavein.structural.model import Evaluation, LoadLevel, ModelState, RingModel
+from cavein.structural.static import _solve
 
 
 @BilinearForm

@@ -2,15 +2,15 @@
 
 The paper loads its ring with a handful of load states; here the ring can also follow every
 sampled state of the DEM history in order. Between two samples the pressures change linearly
-over the time between them (HHT-alpha, :mod:`structural.dynamic`), and the motion (velocity
+over the time between them (HHT-alpha, :mod:`cavein.structural.dynamic`), and the motion (velocity
 and acceleration) carries over from one segment to the next, so that a history cut into
 segments is integrated as one. The first sample is reached statically. Hinges and collapse
-are watched at every step, as in :func:`structural.sequence.analyse`.
+are watched at every step, as in :func:`cavein.structural.sequence.analyse`.
 
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig, Solver
+>>> from cavein.structural.config import RingConfig, Solver
 >>> config = RingConfig(solver=Solver(time_step=2e-3))
 >>> times = np.array([0.0, 0.01, 0.02])
 >>> pressures = np.full((3, 12), 5e3) * np.array([[1.0], [1.1], [1.2]])
@@ -26,13 +26,13 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from structural.config import RingConfig
-from structural.dynamic import integrate
-from structural.hinges import HingeLog
-from structural.model import LoadLevel, RingModel
-from structural.results import convergence, write_json_atomic
-from structural.sequence import CollapseMonitor
-from structural.static import follow_path
+from cavein.structural.config import RingConfig
+from cavein.structural.dynamic import integrate
+from cavein.structural.hinges import HingeLog
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import convergence, write_json_atomic
+from cavein.structural.sequence import CollapseMonitor
+from cavein.structural.static import follow_path
 
 
 @dataclass(frozen=True)

@@ -15,8 +15,8 @@ with the bolt yielded or slack.
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig
->>> from structural.mesh import RingMesh
+>>> from cavein.structural.config import RingConfig
+>>> from cavein.structural.mesh import RingMesh
 >>> cfg = RingConfig()
 >>> joints = JointSprings(RingMesh.build(cfg), cfg)
 >>> joints.z.size, round(float(joints.z.max()) * 1e3, 2)
@@ -29,8 +29,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import sparse
 
-from structural.config import RingConfig
-from structural.mesh import RingMesh
+from cavein.structural.config import RingConfig
+from cavein.structural.mesh import RingMesh
 
 
 @dataclass

@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from structural.angles import SECTOR_ANGLES, SECTORS
+from cavein.structural.angles import SECTOR_ANGLES, SECTORS
 
 OPTIONAL_COLUMNS = ("water_kPa", "bedding")
 

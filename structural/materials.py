@@ -2,7 +2,7 @@
 
 Both are written in total form against committed history, so a Newton
 iteration can re-evaluate them freely and only a converged step moves the
-history on (see ``commit`` in :mod:`structural.section`).
+history on (see ``commit`` in :mod:`cavein.structural.section`).
 
 Examples
 --------

@@ -9,7 +9,7 @@ nodes on the centre-line circle.
 
 Examples
 --------
->>> from structural.config import RingConfig
+>>> from cavein.structural.config import RingConfig
 >>> mesh = RingMesh.build(RingConfig())
 >>> mesh.n_segments, mesh.n_elements >= 192, len(mesh.joint_pairs)
 (6, True, 6)
@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from skfem import Basis, ElementLineP1, ElementVector, MeshLine1
 
-from structural.angles import point_on_circle
-from structural.config import RingConfig
+from cavein.structural.angles import point_on_circle
+from cavein.structural.config import RingConfig
 
 ONE_POINT = (np.array([[0.5]]), np.array([1.0]))
 

@@ -12,7 +12,7 @@ invert or the crown, the intended support places).
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig
+>>> from cavein.structural.config import RingConfig
 >>> model = RingModel(RingConfig())
 >>> ev = model.evaluate(np.zeros(model.mesh.n_dofs), model.initial_state(),
 ...                     LoadLevel.uniform(0.0), LoadLevel.uniform(1e3), 0.0)
@@ -26,13 +26,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import sparse
 
-from structural.beam import BeamEvaluation, SegmentBeam
-from structural.config import RingConfig
-from structural.joint import JointEvaluation, JointSprings, JointState
-from structural.mesh import RingMesh
-from structural.pressure import PressureLoad
-from structural.section import SectionState, make_section
-from structural.soil import SoilSprings
+from cavein.structural.beam import BeamEvaluation, SegmentBeam
+from cavein.structural.config import RingConfig
+from cavein.structural.joint import JointEvaluation, JointSprings, JointState
+from cavein.structural.mesh import RingMesh
+from cavein.structural.pressure import PressureLoad
+from cavein.structural.section import SectionState, make_section
+from cavein.structural.soil import SoilSprings
 
 
 @dataclass
@@ -60,7 +60,7 @@ class LoadLevel:
 
     @classmethod
     def of(cls, state, water: bool = True) -> "LoadLevel":
-        """The level of a :class:`structural.loads.LoadState` (``water``: with its pore pressure)."""
+        """The level of a :class:`cavein.structural.loads.LoadState` (``water``: with its pore pressure)."""
         return cls(state.pressure_pa, None, state.water_pa if water else None, state.bedding)
 
 

@@ -1,7 +1,7 @@
 """The files of a ring analysis: ``ring.json`` (the result with the config and the software
 that made it) and ``nodes.csv`` (the ring's nodes at every analysed moment).
 
-``nodes.csv`` columns, units in the names and signs as in :mod:`structural.results`:
+``nodes.csv`` columns, units in the names and signs as in :mod:`cavein.structural.results`:
 
 ========================== ==========================================================
 ``moment``                 the load moment
@@ -36,9 +36,9 @@ from pathlib import Path
 
 import numpy as np
 
-from structural.config import RingConfig
-from structural.results import MomentRecord, NodeRecord, RingResult, write_json_atomic
-from structural.tomlconfig import config_fields
+from cavein.structural.config import RingConfig
+from cavein.structural.results import MomentRecord, NodeRecord, RingResult, write_json_atomic
+from cavein.structural.tomlconfig import config_fields
 
 FORMAT, FORMAT_VERSION = "cavein ring", 1
 CONFIG_UNITS = "SI (m, Pa, N, kg, s); angles in deg where the name says so"

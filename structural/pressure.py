@@ -8,8 +8,8 @@ normal of the deformed ring; a dead one keeps the reference direction.
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig
->>> from structural.mesh import RingMesh
+>>> from cavein.structural.config import RingConfig
+>>> from cavein.structural.mesh import RingMesh
 >>> cfg = RingConfig()
 >>> mesh = RingMesh.build(cfg)
 >>> load = PressureLoad(mesh, cfg)
@@ -23,9 +23,9 @@ import numpy as np
 from scipy import sparse
 from skfem import BilinearForm, LinearForm
 
-from structural.config import RingConfig
-from structural.loads import interpolate
-from structural.mesh import RingMesh
+from cavein.structural.config import RingConfig
+from cavein.structural.loads import interpolate
+from cavein.structural.mesh import RingMesh
 
 
 @LinearForm

@@ -40,7 +40,7 @@ class MomentRecord:
     they formed; ``open_joints``: joints rocking on an edge without crushing.
     ``collapsed``: the ring lost equilibrium, by ``collapse_criterion`` (``"limit
     point"``, ``"unstable"``, ``"runaway"``, ``"mechanism"``, see
-    :mod:`structural.sequence`), explained in ``collapse_reason``.
+    :mod:`cavein.structural.sequence`), explained in ``collapse_reason``.
     ``four_hinge_mechanism``: four or more plastic hinges, the paper's collapse
     reading, a diagnostic only. ``lowest_frequency_ratio``: the tangent's signed
     lowest eigenfrequency over the ring's lowest bending one (negative: unstable).

@@ -9,7 +9,7 @@ paper's sign. Six lining layers sit at Gauss-Legendre points of the depth
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import Lining, Geometry
+>>> from cavein.structural.config import Lining, Geometry
 >>> sec = make_section(Lining(section="elastic", elastic_modulus=1e9), Geometry())
 >>> st = sec.initial_state(1)
 >>> out = sec.response(np.zeros(1), np.array([1.0]), st)
@@ -22,8 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from structural.config import Geometry, Lining
-from structural.materials import ConcreteLaw, SteelLaw
+from cavein.structural.config import Geometry, Lining
+from cavein.structural.materials import ConcreteLaw, SteelLaw
 
 
 @dataclass

@@ -5,11 +5,11 @@ hinge tracking and collapse detection.
 Collapse is a loss of equilibrium, by one of these criteria (``collapse_criterion``):
 
 - ``"limit point"``: the static path reaches a maximum of the load factor below the
-  moment's load (arc-length, :mod:`structural.static`), or no equilibrium is found
+  moment's load (arc-length, :mod:`cavein.structural.static`), or no equilibrium is found
   beyond some load factor (the tangent turns singular);
 - ``"unstable"``: the equilibrium reached has a tangent that is no longer positive
   definite (lowest eigenfrequency below ``solver.stability_ratio`` of the free ring's
-  lowest bending frequency, :mod:`structural.stability`);
+  lowest bending frequency, :mod:`cavein.structural.stability`);
 - ``"runaway"``: the convergence passes ``collapse_convergence_ratio`` times the
   outer diameter, or, under a dynamic impact, the motion does not decay over the
   hold (mean kinetic energy over its last third at least that over its first
@@ -24,8 +24,8 @@ only: in bedding springs a four-hinge ring can still carry its load.
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig
->>> from structural.loads import LoadState, LoadTable
+>>> from cavein.structural.config import RingConfig
+>>> from cavein.structural.loads import LoadState, LoadTable
 >>> table = LoadTable((LoadState(1, pressure_kpa=np.full(12, 5.0)),))
 >>> result = analyse(RingConfig(), table)
 >>> result.moments[0].collapsed, result.moments[0].convergence_mm < 0.01
@@ -37,15 +37,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from structural.angles import SECTOR_ANGLES
-from structural.config import RingConfig
-from structural.dynamic import integrate, mass_matrix
-from structural.hinges import HingeLog
-from structural.loads import LoadTable
-from structural.model import LoadLevel, RingModel
-from structural.results import MomentRecord, RingResult, convergence, node_records
-from structural.stability import lowest_frequency_ratio
-from structural.static import follow_path, newton
+from cavein.structural.angles import SECTOR_ANGLES
+from cavein.structural.config import RingConfig
+from cavein.structural.dynamic import integrate, mass_matrix
+from cavein.structural.hinges import HingeLog
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import MomentRecord, RingResult, convergence, node_records
+from cavein.structural.stability import lowest_frequency_ratio
+from cavein.structural.static import follow_path, newton
 
 
 class CollapseMonitor:

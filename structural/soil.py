@@ -2,10 +2,10 @@
 
 A spring pushes back only when the ring moves outward into the soil; it
 counts as active at zero gap, so an unloaded ring starts supported. Its
-stiffness is the subgrade modulus (:meth:`structural.config.Soil.subgrade_modulus`,
+stiffness is the subgrade modulus (:meth:`cavein.structural.config.Soil.subgrade_modulus`,
 from the soil's Young's modulus) times the node's share of the outer surface
 (arc times ring width), times the bedding factor of the node's sector at the
-moment (:mod:`structural.loads`): over a sector where the soil is gone (the
+moment (:mod:`cavein.structural.loads`): over a sector where the soil is gone (the
 cave, the opening) the springs carry nothing, slack or not.
 
 Over sectors where the soil is present a slack spring keeps ``SLACK``
@@ -17,8 +17,8 @@ radial one.
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig
->>> from structural.mesh import RingMesh
+>>> from cavein.structural.config import RingConfig
+>>> from cavein.structural.mesh import RingMesh
 >>> cfg = RingConfig()
 >>> soil = SoilSprings(RingMesh.build(cfg), cfg)
 >>> u = np.zeros(3 * soil.normal.shape[1]); u[0::3] = soil.normal[0] * 1e-4; u[1::3] = soil.normal[1] * 1e-4
@@ -35,9 +35,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-from structural.config import RingConfig
-from structural.loads import sector_of
-from structural.mesh import RingMesh
+from cavein.structural.config import RingConfig
+from cavein.structural.loads import sector_of
+from cavein.structural.mesh import RingMesh
 
 SLACK = 1e-3
 

@@ -7,15 +7,15 @@ the lowest eigenvalue ``omega^2`` of ``K_sym x = omega^2 M x`` (the symmetric
 part of the reduced tangent, the follower load's small skew part left out;
 ``M`` the consistent mass), reported as ``sign(omega^2) |omega| / omega_2``
 against the free ring's lowest bending frequency ``omega_2``
-(:func:`structural.dynamic.lowest_bending_frequency`). Using the mass as
+(:func:`cavein.structural.dynamic.lowest_bending_frequency`). Using the mass as
 the metric makes the number independent of units and of the mix of
 translations and rotations among the unknowns.
 
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig, Joints, Soil, Lining
->>> from structural.model import LoadLevel, RingModel
+>>> from cavein.structural.config import RingConfig, Joints, Soil, Lining
+>>> from cavein.structural.model import LoadLevel, RingModel
 >>> model = RingModel(RingConfig(joints=Joints(model="rigid"), soil=Soil(springs=False),
 ...                              lining=Lining(section="elastic")))
 >>> ev = model.evaluate(np.zeros(model.mesh.n_dofs), model.initial_state(),
@@ -28,7 +28,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import eigh
 
-from structural.dynamic import lowest_bending_frequency, mass_matrix
+from cavein.structural.dynamic import lowest_bending_frequency, mass_matrix
 
 
 def lowest_frequency_ratio(model, ev, mass=None) -> float:

@@ -12,8 +12,8 @@ on a displacement norm below ``1e-12`` of the radius.
 Examples
 --------
 >>> import numpy as np
->>> from structural.config import RingConfig, Joints, Soil, Lining
->>> from structural.model import RingModel, LoadLevel
+>>> from cavein.structural.config import RingConfig, Joints, Soil, Lining
+>>> from cavein.structural.model import RingModel, LoadLevel
 >>> cfg = RingConfig(joints=Joints(model="rigid"), soil=Soil(springs=False),
 ...                  lining=Lining(section="elastic"))
 >>> model = RingModel(cfg)
@@ -30,7 +30,7 @@ from typing import Callable
 import numpy as np
 from scipy.sparse.linalg import splu
 
-from structural.model import Evaluation, LoadLevel, ModelState, RingModel
+from cavein.structural.model import Evaluation, LoadLevel, ModelState, RingModel
 
 
 @dataclass

@@ -1,8 +1,8 @@
 """Read a ring config from TOML (units in the key names) into :class:`RingConfig` (SI).
 
 Every section and key is optional; its keys are the fields of the records of
-:mod:`structural.config` (one per section, :data:`~structural.config.SECTIONS`), read and
-checked by :mod:`structural.tomlio`, the reader of every cavein config. Unknown sections or
+:mod:`cavein.structural.config` (one per section, :data:`~cavein.structural.config.SECTIONS`), read and
+checked by :mod:`cavein.structural.tomlio`, the reader of every cavein config. Unknown sections or
 keys are refused with a message naming them, and a value out of range is refused naming the
 key as written, with the value in the key's unit and the range it must lie in. The keys::
 
@@ -28,8 +28,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from structural.config import SECTIONS, LayoutKeys, RingConfig
-from structural.tomlio import read_section, read_toml_file, reject_unknown_sections, toml_layout
+from cavein.structural.config import SECTIONS, LayoutKeys, RingConfig
+from cavein.structural.tomlio import read_section, read_toml_file, reject_unknown_sections, toml_layout
 
 #: The key the solver no longer takes, and why (issue 17).
 REMOVED = {("solver", "four_hinge_collapse"): "solver.four_hinge_collapse was removed (issue 17): collapse is a "

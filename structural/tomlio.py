@@ -14,7 +14,7 @@ as written and the value in that key's unit, and ``cavein config`` prints the sa
 ``__post_init__``, worded with :func:`refuse`.
 
 It lives in ``structural/`` although every config reads with it (the run, strata, study and
-moment settings of ``coupling.config`` as well as the ring's :mod:`structural.config`): the
+moment settings of ``cavein.coupling.config`` as well as the ring's :mod:`cavein.structural.config`): the
 ring package stands alone and imports nothing from ``coupling`` (issue 15), so the shared
 reader sits on the side that both may import. It needs the standard library only.
 """

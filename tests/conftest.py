@@ -3,10 +3,10 @@ from __future__ import annotations
 
 import pytest
 
-import coupling  # noqa: F401  (loads libmpi before lammps)
+import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 import lammps
 
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.lammps.plugin import load_plugin
 
 
 @pytest.fixture

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coupling.lammps.data_files import write_disk_data  # noqa: F401  (re-exported for the tests)
+from cavein.coupling.lammps.data_files import write_disk_data  # noqa: F401  (re-exported for the tests)
 
 
 def random_bed(n: int, box: tuple[float, float, float, float], d_min: float, d_max: float,

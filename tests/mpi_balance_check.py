@@ -14,14 +14,14 @@ import json
 import pathlib
 import sys
 
-import coupling  # noqa: F401
+import cavein.coupling  # noqa: F401
 from mpi4py import MPI
 import numpy as np
 
-from coupling.config.run import load_run_config
-from coupling.engines.lammps import LammpsEngine
-from coupling.leakage.flow import flow_setup
-from coupling.strata.bed import build_bed
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.lammps import LammpsEngine
+from cavein.coupling.leakage.flow import flow_setup
+from cavein.coupling.strata.bed import build_bed
 
 workdir, out, mode, beds = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2]), sys.argv[3], pathlib.Path(sys.argv[4])
 threshold = 1000.0 if mode == "off" else 1.1

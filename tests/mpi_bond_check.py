@@ -8,13 +8,13 @@ import json
 import pathlib
 import sys
 
-import coupling  # noqa: F401
+import cavein.coupling  # noqa: F401
 from mpi4py import MPI
 import lammps
 import numpy as np
 
-from coupling.lammps.contacts import bond_counts, contact_records
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.lammps.contacts import bond_counts, contact_records
+from cavein.coupling.lammps.plugin import load_plugin
 from disk_beds import DECK_HEAD, write_disk_data
 
 workdir, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])

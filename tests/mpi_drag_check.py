@@ -3,12 +3,12 @@ import json
 import pathlib
 import sys
 
-import coupling  # noqa: F401
+import cavein.coupling  # noqa: F401
 from mpi4py import MPI
 import lammps
 import numpy as np
 
-from coupling.lammps.plugin import DarcyDragFix, load_plugin
+from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
 from disk_beds import DECK_HEAD, random_bed, write_disk_data
 
 workdir, out = pathlib.Path(sys.argv[1]), pathlib.Path(sys.argv[2])

@@ -88,7 +88,7 @@ def case_config(seed: int | None = None, friction: float | None = None, duration
                 interval: float | None = None):
     """``case.toml`` as a RunConfig, with an optional packing seed, friction, duration or
     coupling interval (s)."""
-    from coupling.config.run import load_run_config
+    from cavein.coupling.config.run import load_run_config
 
     config = load_run_config(CONFIG)
     strata = config.strata
@@ -134,7 +134,7 @@ def check_bed_matches(config) -> str | None:
 @contextmanager
 def drag_scaled(factor: float):
     """Scale the pore pressure handed to the drag fix (a deliberate change of the physics)."""
-    import coupling.leakage.run as leakage
+    import cavein.coupling.leakage.run as leakage
 
     original = leakage.solve_flow
 
@@ -153,7 +153,7 @@ def run_case(out: pathlib.Path, cache: pathlib.Path, config, ranks: int = 1, dra
     """Run the leakage of ``config`` into ``out`` (in this process for one rank)."""
     out = pathlib.Path(out)
     if ranks == 1:
-        from coupling.leakage.run import run_leakage
+        from cavein.coupling.leakage.run import run_leakage
 
         with drag_scaled(drag):
             run_leakage(config, out, cache=cache, progress=False)
@@ -163,9 +163,9 @@ def run_case(out: pathlib.Path, cache: pathlib.Path, config, ranks: int = 1, dra
     toml = out.parent / f"{out.name}.toml"
     toml.write_text(CONFIG.read_text().replace("duration_s = 0.2", f"duration_s = {config.coupling.duration!r}"))
     mpiexec = shutil.which("mpiexec", path=str(pathlib.Path(sys.executable).parent))
-    # From a temporary folder: from the source tree `-m coupling.cli` would import the
+    # From a temporary folder: from the source tree `-m cavein.coupling.cli` would import the
     # sources rather than the installed package with its compiled plugin.
-    run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, "-m", "coupling.cli", "strata", str(toml),
+    run = subprocess.run([mpiexec, "-n", str(ranks), sys.executable, "-m", "cavein.coupling.cli", "strata", str(toml),
                           "--out", str(out), "--cache", str(cache), "--quiet"],
                          capture_output=True, text=True, timeout=1200, cwd=out.parent)
     if run.returncode != 0:
@@ -175,7 +175,7 @@ def run_case(out: pathlib.Path, cache: pathlib.Path, config, ranks: int = 1, dra
 
 def perturb_bed(source: pathlib.Path, target: pathlib.Path, config, atom_id: int, dx: float) -> None:
     """A copy of the bed in ``source`` with disk ``atom_id`` moved by ``dx`` (m) along x."""
-    from coupling.strata.bed import load_bed, open_bed
+    from cavein.coupling.strata.bed import load_bed, open_bed
 
     bed = load_bed(source)
     lmp, _ = open_bed(config.strata, bed, source="restart")
@@ -225,8 +225,8 @@ def largest_shift(a: pathlib.Path, b: pathlib.Path) -> float:
 
 def case_statistics(out: pathlib.Path) -> dict[str, list[float] | float]:
     """The statistics of a finished case run in ``out`` that the comparison uses."""
-    from coupling.output.series import read_time_series
-    from coupling.output.snapshots import list_snapshots, read_snapshot
+    from cavein.coupling.output.series import read_time_series
+    from cavein.coupling.output.snapshots import list_snapshots, read_snapshot
 
     series = read_time_series(out / "series.h5").data
     sectors = series["sector_pressure_kpa"][1:]
@@ -327,7 +327,7 @@ def _versions() -> dict[str, str]:
 
 def regenerate(work: pathlib.Path) -> dict:
     """Build the bed, measure horizon, spread and sensitivities; write ``reference.json``."""
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.strata.bed import build_bed
 
     config = case_config()
     bed = build_bed(config.strata, work / "beds")
@@ -427,7 +427,7 @@ def horizon_config():
 
 def perturbed_disks(dump: pathlib.Path, config) -> dict[str, int]:
     """Ids of three disks to move: the largest (id 1), the nearest the opening, the nearest the crown."""
-    from structural.angles import point_on_circle
+    from cavein.structural.angles import point_on_circle
 
     ids, xy = read_positions(dump)
     ring = config.strata.tunnel_geometry
@@ -472,13 +472,13 @@ if __name__ == "__main__":
                         help="run the unperturbed case into this folder; write its statistics.json")
     args = parser.parse_args()
     if args.member:
-        import coupling  # noqa: F401  (loads libmpi before lammps)
+        import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 
         config = case_config()
         stats = case_statistics(run_case(args.member / "run", _fresh_cache(args.member, "member", config), config))
         (args.member / "statistics.json").write_text(json.dumps(stats))
     if args.regenerate:
-        import coupling  # noqa: F401  (loads libmpi before lammps)
+        import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 
         work = args.keep or pathlib.Path(tempfile.mkdtemp(prefix="cavein-regression-"))
         record = regenerate(work)

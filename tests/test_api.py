@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 import cavein
-from structural.angles import SECTOR_ANGLES
+from cavein.structural.angles import SECTOR_ANGLES
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 DURATION_S, INTERVAL_S = 0.05, 0.01
@@ -156,8 +156,8 @@ def test_drawing_a_report_figure_keeps_the_callers_backend(tmp_path):
 import matplotlib
 matplotlib.use("svg")
 import matplotlib.pyplot as plt
-import cavein, coupling.report, coupling.report.sweep_figure
-from coupling.report.style import Drawing, save, subplots
+import cavein, cavein.coupling.report, cavein.coupling.report.sweep_figure
+from cavein.coupling.report.style import Drawing, save, subplots
 fig, ax = subplots(figsize=(3.0, 2.0))
 ax.plot([0, 1], [1, 0])
 saved = save(Drawing(fig, 12, "check", "check"), {str(tmp_path)!r})

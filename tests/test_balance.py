@@ -13,8 +13,8 @@ import sys
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.strata.bed import build_bed
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.strata.bed import build_bed
 
 HERE = pathlib.Path(__file__).resolve().parent
 

@@ -12,16 +12,16 @@ import time
 
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.output.series import read_time_series
-from coupling.strata import bed as beds
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.strata import bed as beds
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 BUILD = """
 import pathlib, sys
-import coupling
-from coupling.config.run import load_run_config
-from coupling.strata.bed import build_bed
+import cavein.coupling
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.strata.bed import build_bed
 build_bed(load_run_config(pathlib.Path(sys.argv[1])).strata, pathlib.Path(sys.argv[2]))
 """
 

@@ -10,8 +10,8 @@ import sys
 import numpy as np
 import pytest
 
-from coupling.lammps.contacts import bond_counts, contact_records, force_chains
-from coupling.lammps.plugin import plugin_path
+from cavein.coupling.lammps.contacts import bond_counts, contact_records, force_chains
+from cavein.coupling.lammps.plugin import plugin_path
 from ranks import results_on_1_and_2_ranks
 from disk_beds import DECK_HEAD, write_disk_data
 

@@ -10,11 +10,11 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-import coupling.strata.calibrate as calibrate_module
-import coupling.strata.calibrate_cli as calibrate_cli
-from coupling.strata.calibrate import (BiaxialSettings, calibrate, mohr_coulomb_fit, peak_of_history,
+import cavein.coupling.strata.calibrate as calibrate_module
+import cavein.coupling.strata.calibrate_cli as calibrate_cli
+from cavein.coupling.strata.calibrate import (BiaxialSettings, calibrate, mohr_coulomb_fit, peak_of_history,
                                        run_biaxial, with_bond_strength)
-from coupling.config.strata import Bonds, Particles, StrataConfig
+from cavein.coupling.config.strata import Bonds, Particles, StrataConfig
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples" / "strata"
 

@@ -18,16 +18,16 @@ import pathlib
 import numpy as np
 import pytest
 
-import coupling  # noqa: F401  (loads libmpi before lammps)
+import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 import lammps
 
-from coupling.config.run import load_run_config
-from coupling.engines.lammps import leak_variables
-from coupling.flow.water import GAMMA_W
-from coupling.lammps.data_files import write_disk_data
-from coupling.lammps.decks import run_deck
-from coupling.lammps.plugin import load_plugin
-from coupling.leakage.flow import flow_setup
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.lammps import leak_variables
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.lammps.data_files import write_disk_data
+from cavein.coupling.lammps.decks import run_deck
+from cavein.coupling.lammps.plugin import load_plugin
+from cavein.coupling.leakage.flow import flow_setup
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 G = 9.81
@@ -200,7 +200,7 @@ def bed_drift(config, out: pathlib.Path, cache: pathlib.Path, duration: float = 
     """RMS displacement and mean vertical displacement (m) of the disks of ``config``'s bed
     at rest over ``duration`` of the leakage stage with the opening kept closed."""
     import regression_case as case
-    from coupling.leakage.run import run_leakage
+    from cavein.coupling.leakage.run import run_leakage
 
     strata = dataclasses.replace(config.strata, opening=dataclasses.replace(config.strata.opening,
                                                                             open_time=10 * duration))

@@ -8,7 +8,7 @@ import sys
 import numpy as np
 import pytest
 
-from coupling.lammps.plugin import DarcyDragFix, plugin_path
+from cavein.coupling.lammps.plugin import DarcyDragFix, plugin_path
 from ranks import results_on_1_and_2_ranks
 from disk_beds import DECK_HEAD, random_bed, write_disk_data
 
@@ -48,7 +48,7 @@ def test_seepage_factor_scales_the_seepage_and_keeps_the_buoyancy(lmp_with_plugi
     """F = V [f gamma_w i + gamma_w y^]: with the total drag law (f = 1/(1-n)) the disks of a
     cell carry the whole seepage force of its soil; the buoyancy stays V gamma_w. A square
     between four cell centres takes their mean factor, as the numpy engine does."""
-    from coupling.engines.darcy_numpy import seepage_force
+    from cavein.coupling.engines.darcy_numpy import seepage_force
     lmp, library = lmp_with_plugin
     diameter, ix, iy = 0.004, 0.37, -0.21
     single_disk(lmp, 0.4321, 0.5678, diameter)

@@ -5,12 +5,12 @@ import pathlib
 import subprocess
 import sys
 
-from coupling.lammps.decks import deck_folder
-from coupling.lammps.data_files import write_disk_data
-from coupling.lammps.plugin import plugin_path
-from coupling.config.run import load_run_config
-from coupling.strata.bed import model_variables
-from coupling.strata.packing import loose_cloud
+from cavein.coupling.lammps.decks import deck_folder
+from cavein.coupling.lammps.data_files import write_disk_data
+from cavein.coupling.lammps.plugin import plugin_path
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.strata.bed import model_variables
+from cavein.coupling.strata.packing import loose_cloud
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 

@@ -4,7 +4,7 @@ import csv
 
 import pytest
 
-from coupling.demo import HeaveDemo, run_demo
+from cavein.coupling.demo import HeaveDemo, run_demo
 
 
 def test_bed_lifts_at_the_critical_gradient(tmp_path):

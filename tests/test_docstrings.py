@@ -4,7 +4,7 @@ import importlib
 
 import pytest
 
-MODULES = ["coupling." + m for m in (
+MODULES = ["cavein.coupling." + m for m in (
     "geometry.grid", "geometry.tunnel",
     "config.strata", "config.study", "config.moments", "config.timestep",
     "flow.darcy", "flow.permeability", "flow.cells",
@@ -14,7 +14,7 @@ MODULES = ["coupling." + m for m in (
     "strata.floor_servo", "strata.creep",
     "study.summary", "study.sweep", "report.sweep_figure", "report.style")]
 MODULES += ["cavein", "cavein.rundir", "cavein.study"]
-MODULES += ["structural"] + ["structural." + m for m in (
+MODULES += ["cavein.structural"] + ["cavein.structural." + m for m in (
     "angles", "tomlio", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
     "static", "buckling", "dynamic", "hinges", "results", "sequence", "tomlconfig", "cli", "history",
     "stability", "outputs")]

@@ -14,13 +14,13 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.engines.darcy_numpy import seepage_force, solid_fraction
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.grid import CellGrid
-from coupling.leakage.flow import LOOSEST_SEEPAGE_POROSITY, flow_setup, seepage_factor
-from coupling.leakage.run import run_leakage
-from coupling.output import list_snapshots, read_snapshot, read_time_series
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.darcy_numpy import seepage_force, solid_fraction
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.leakage.flow import LOOSEST_SEEPAGE_POROSITY, flow_setup, seepage_factor
+from cavein.coupling.leakage.run import run_leakage
+from cavein.coupling.output import list_snapshots, read_snapshot, read_time_series
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 

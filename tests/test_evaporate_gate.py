@@ -6,7 +6,7 @@ import re
 import lammps
 import pytest
 
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.lammps.plugin import load_plugin
 from disk_beds import DECK_HEAD
 
 DT = 1e-5           # s

@@ -6,10 +6,10 @@ import math
 import numpy as np
 import pytest
 
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry
-from coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
-from structural.angles import SECTOR_ANGLES
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
+from cavein.structural.angles import SECTOR_ANGLES
 
 GAMMA_W = 9810.0
 TUNNEL = TunnelGeometry(0.4, 0.2, 0.062)

@@ -26,10 +26,10 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.engines.darcy_numpy import seepage_force
-from coupling.flow.water import GAMMA_W
-from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.darcy_numpy import seepage_force
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.leakage.flow import cell_fields, flow_setup, solve_flow
 
 MODEL_TEST = pathlib.Path(__file__).resolve().parents[1] / "examples" / "model_test.toml"
 FACE_DEPTH = 0.0125

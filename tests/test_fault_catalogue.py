@@ -26,7 +26,7 @@ import re
 
 import pytest
 
-from coupling.cli import main
+from cavein.coupling.cli import main
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 TINY = (REPO / "examples" / "tiny.toml").read_text()
@@ -265,7 +265,7 @@ def test_a_bad_input_gives_one_line_its_exit_code_and_no_half_output(name, tmp_p
 
 
 def test_every_writing_command_takes_out_and_quiet_with_the_same_default():
-    from coupling.cli import build_parser
+    from cavein.coupling.cli import build_parser
 
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices
@@ -295,8 +295,8 @@ def _fake_result(folder: pathlib.Path):
 
 def test_a_failed_sweep_case_is_recorded_and_the_sweep_goes_on_then_finished_cases_are_skipped(
         tmp_path, monkeypatch, capsys):
-    from coupling.leakage.run import RunStopped
-    from coupling.study import sweep as sweep_module
+    from cavein.coupling.leakage.run import RunStopped
+    from cavein.coupling.study import sweep as sweep_module
 
     (tmp_path / "c.toml").write_text(TINY)
     (tmp_path / "s.toml").write_text('base = "c.toml"\n' + "".join(
@@ -456,7 +456,7 @@ def test_each_catalogued_case_is_where_it_says():
 def test_the_readme_exit_code_table_is_the_catalogue_s():
     table = _readme_exit_codes()
     assert sorted(table) == [0, 1, 2, 3, 4, 5]
-    from coupling import cli
+    from cavein.coupling import cli
 
     assert (cli.EXIT_USER, cli.EXIT_STOPPED, cli.EXIT_DISK_FULL, cli.EXIT_INTERRUPTED) == (2, 3, 4, 5)
     codes = {code for *_, code, _, where in CATALOGUE if where != "battery"} | {3}  # 3: the sweep test below

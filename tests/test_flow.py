@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from coupling.flow.darcy import BoundaryHeads, build_tunnel_flow, harmonic_fill, solve_darcy
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry, opening_arc
+from cavein.coupling.flow.darcy import BoundaryHeads, build_tunnel_flow, harmonic_fill, solve_darcy
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry, opening_arc
 
 PAPER_GRID = CellGrid(x0=0.0, y0=0.0, dx=0.02, dy=0.02, nx=40, ny=33)
 # Crown 400 mm below the 660 mm surface, diameter 124 mm, horizontally centred.

@@ -1,12 +1,12 @@
 """The bed at rest, before the opening, carries the tunnel as level ground would (issue 16, 2).
 
 The reference is the geostatic normal pressure on each sector's wall point
-(:mod:`coupling.strata.geostatic`): sigma_v from the bed's measured buoyant unit weight and
+(:mod:`cavein.coupling.strata.geostatic`): sigma_v from the bed's measured buoyant unit weight and
 the point's depth, K0 = 1 - sin(phi) of the preset's calibrated friction angle
 (``[report] friction_angle_deg``: 17 deg for the quick preset's freely rolling disks, soil
 B's 37.25 deg for the model test).
 
-Bed recipe 5 (:mod:`coupling.strata.bed`): the tunnel is cut out of the level bed and the
+Bed recipe 5 (:mod:`cavein.coupling.strata.bed`): the tunnel is cut out of the level bed and the
 floor servo raises the floor until the soil holds the tunnel up with the buoyant weight of
 the solid it replaced. Measured on the quick preset, seeds 1 to 5 (``/work/runs/bed5``,
 2026-12-17): the soil's upward resultant on the tunnel 151 to 165 N/m against 163 for level
@@ -30,9 +30,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.config.study import load_study_config
-from coupling.strata.bed import build_bed
-from coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
+from cavein.coupling.config.study import load_study_config
+from cavein.coupling.strata.bed import build_bed
+from cavein.coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 MIRRORS = ((30, 330), (60, 300), (90, 270), (120, 240), (150, 210))
@@ -69,7 +69,7 @@ def check_sector_by_sector(loads: np.ndarray, reference: np.ndarray) -> None:
 def test_geostatic_reference_is_level_ground_resolved_on_the_wall():
     # Analytic check of the reference itself: at the crown and invert the vertical stress,
     # at the waists K0 times it, at 45 degrees their mean.
-    from coupling.geometry.tunnel import TunnelGeometry
+    from cavein.coupling.geometry.tunnel import TunnelGeometry
 
     ring = TunnelGeometry(0.5, 0.3, 0.1)
     gamma = buoyant_unit_weight(0.2, 2700.0)

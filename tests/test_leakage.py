@@ -11,9 +11,9 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.leakage.run import run_leakage
-from coupling.output import list_snapshots, read_snapshot, read_time_series
-from coupling.config.run import CouplingSettings, load_run_config
+from cavein.coupling.leakage.run import run_leakage
+from cavein.coupling.output import list_snapshots, read_snapshot, read_time_series
+from cavein.coupling.config.run import CouplingSettings, load_run_config
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -67,7 +67,7 @@ def test_open_leak_flows_erodes_and_draws_soil_in(open_run, tiny):
     # Porosity and conductivity rise in the soil cells next to the opening.
     snapshots = list_snapshots(out / "snapshots")
     first, last = read_snapshot(snapshots[0][1]), read_snapshot(snapshots[-1][1])
-    from coupling.leakage.flow import flow_setup
+    from cavein.coupling.leakage.flow import flow_setup
 
     model = flow_setup(tiny, 0.2).model
     near = np.zeros(model.grid.shape, bool)
@@ -123,9 +123,9 @@ def test_resume_matches_the_uninterrupted_run(open_run, tiny, bed_cache, tmp_pat
 
 def test_the_samples_are_the_interval_statistics_and_run_on_across_a_killed_and_resumed_run(
         open_run, tiny, bed_cache, tmp_path, monkeypatch):
-    from coupling.engines.lammps import loads_every
-    from coupling.leakage import run as leakage_run
-    from coupling.leakage.outputs import read_sector_samples
+    from cavein.coupling.engines.lammps import loads_every
+    from cavein.coupling.leakage import run as leakage_run
+    from cavein.coupling.leakage.outputs import read_sector_samples
 
     _, full = open_run
     config = with_coupling(tiny, duration=0.1)
@@ -200,8 +200,8 @@ def test_missing_config_file_is_named(tmp_path):
 
 
 def test_leakage_damping_overrides_the_beds_only_in_the_leakage_deck(tmp_path):
-    from coupling.engines.lammps import leak_variables
-    from coupling.leakage.flow import flow_setup
+    from cavein.coupling.engines.lammps import leak_variables
+    from cavein.coupling.leakage.flow import flow_setup
 
     path = tmp_path / "damped.toml"
     path.write_text((EXAMPLES / "tiny.toml").read_text() + "\n")

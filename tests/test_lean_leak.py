@@ -11,11 +11,11 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.engines.lammps import leak_variables
-from coupling.lammps.decks import run_deck
-from coupling.leakage.flow import flow_setup
-from coupling.strata.bed import build_bed, open_bed
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.lammps import leak_variables
+from cavein.coupling.lammps.decks import run_deck
+from cavein.coupling.leakage.flow import flow_setup
+from cavein.coupling.strata.bed import build_bed, open_bed
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -62,9 +62,9 @@ def test_fused_gravity_drag_damping_bit_for_bit(lmp_with_plugin):
     pushes = rng.normal(0.0, 2.0, size=(40, 2))
 
     def forces(fused: bool):
-        import coupling  # noqa: F401
+        import cavein.coupling  # noqa: F401
         import lammps
-        from coupling.lammps.plugin import load_plugin
+        from cavein.coupling.lammps.plugin import load_plugin
         lmp = lammps.lammps(cmdargs=["-log", "none", "-screen", "none", "-nocite"])
         try:
             load_plugin(lmp)

@@ -11,7 +11,7 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.engines.liggghts_library import library_path
+from cavein.coupling.engines.liggghts_library import library_path
 
 needs_liggghts = pytest.mark.skipif(library_path() is None, reason="libliggghts.so not installed "
                                     "(apt-get install -y liggghts libliggghts-dev)")
@@ -22,7 +22,7 @@ GAMMA_W = 9810.0
 
 @pytest.fixture(scope="module")
 def tiny():
-    from coupling.config.run import load_run_config
+    from cavein.coupling.config.run import load_run_config
 
     return load_run_config(EXAMPLES / "tiny.toml")
 
@@ -45,8 +45,8 @@ def one_disk(x, y, radius, density):
 
 @needs_liggghts
 def test_single_disk_drag_is_volume_times_gamma_w_times_gradient(tiny, tmp_path):
-    from coupling.engines.liggghts import LiggghtsEngine
-    from coupling.leakage.flow import flow_setup
+    from cavein.coupling.engines.liggghts import LiggghtsEngine
+    from cavein.coupling.leakage.flow import flow_setup
 
     # No local damping, so the disk's horizontal motion is the drag's alone.
     config = with_strata(tiny, "contacts", damping=0.0)
@@ -76,9 +76,9 @@ def test_numpy_solid_fraction_and_seepage_force_match_the_plugin():
     # the same disks and pressure grid must give the same numbers.
     import lammps
 
-    from coupling.engines.darcy_numpy import seepage_force, solid_fraction
-    from coupling.geometry.grid import CellGrid
-    from coupling.lammps.plugin import DarcyDragFix, load_plugin
+    from cavein.coupling.engines.darcy_numpy import seepage_force, solid_fraction
+    from cavein.coupling.geometry.grid import CellGrid
+    from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
 
     rng = np.random.default_rng(7)
     n = 300
@@ -112,7 +112,7 @@ def test_numpy_solid_fraction_and_seepage_force_match_the_plugin():
 
 @needs_liggghts
 def test_a_liggghts_error_is_a_python_exception_and_the_log_stays(tmp_path):
-    from coupling.engines.liggghts_process import LiggghtsError, LiggghtsProcess
+    from cavein.coupling.engines.liggghts_process import LiggghtsError, LiggghtsProcess
 
     process = LiggghtsProcess(tmp_path / "log.liggghts")
     try:
@@ -130,8 +130,8 @@ def test_a_liggghts_error_is_a_python_exception_and_the_log_stays(tmp_path):
 
 @needs_liggghts
 def test_liggghts_refuses_bonds_and_mpi_ranks(tiny, tmp_path):
-    from coupling.engines.liggghts import LiggghtsEngine
-    from coupling.leakage.flow import flow_setup
+    from cavein.coupling.engines.liggghts import LiggghtsEngine
+    from cavein.coupling.leakage.flow import flow_setup
 
     bonded = with_strata(tiny, "bonds", enabled=True)
     with pytest.raises(ValueError, match="strata.bonds.enabled"):
@@ -146,8 +146,8 @@ def test_liggghts_refuses_bonds_and_mpi_ranks(tiny, tmp_path):
 
 
 def run_both(config, bed_cache, tmp_path, intervals, **liggghts_options):
-    from coupling.leakage.run import run_leakage
-    from coupling.output import read_time_series
+    from cavein.coupling.leakage.run import run_leakage
+    from cavein.coupling.output import read_time_series
 
     series = {}
     for engine in ("lammps", "liggghts"):
@@ -197,8 +197,8 @@ def test_open_leak_inrush_and_crown_load_agree_between_engines(tiny, bed_cache, 
     assert 1 / 2.5 < crown_g / crown_l < 2.5
 
 
-@pytest.mark.parametrize("name", ["coupling.engines.darcy_numpy", "coupling.engines.ring_mesh",
-                                  "coupling.engines.liggghts_process"])
+@pytest.mark.parametrize("name", ["cavein.coupling.engines.darcy_numpy", "cavein.coupling.engines.ring_mesh",
+                                  "cavein.coupling.engines.liggghts_process"])
 def test_engine_docstring_examples(name):
     # tests/test_docstrings.py lists the other modules; these run here.
     import doctest
@@ -232,11 +232,11 @@ def _refresh_period(tiny, bed_cache, tmp_path, drag_every=None):
     drag of the disks' new positions (0 when the refresh came on schedule), and the held
     drag's staleness against its first-order prediction from each disk's displacement.
     """
-    from coupling.engines import open_engine
-    from coupling.engines.darcy_numpy import seepage_force
-    from coupling.engines.lammps import inrush_every
-    from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.engines import open_engine
+    from cavein.coupling.engines.darcy_numpy import seepage_force
+    from cavein.coupling.engines.lammps import inrush_every
+    from cavein.coupling.leakage.flow import cell_fields, flow_setup, solve_flow
+    from cavein.coupling.strata.bed import build_bed
 
     bed = build_bed(tiny.strata, bed_cache)
     setup = flow_setup(tiny, bed.porosity)
@@ -317,9 +317,9 @@ def test_drag_refreshed_once_per_interval_fails_the_refresh_check(tiny, bed_cach
 def test_force_chains_of_the_bed_match_the_lammps_contact_records(tiny, bed_cache, tmp_path):
     # On the bed as handed over (the same positions), the LIGGGHTS engine's pairs and
     # normal forces (kn * overlap) are the LAMMPS pair style's own contact records.
-    from coupling.engines import open_engine
-    from coupling.leakage.flow import flow_setup
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.engines import open_engine
+    from cavein.coupling.leakage.flow import flow_setup
+    from cavein.coupling.strata.bed import build_bed
 
     bed = build_bed(tiny.strata, bed_cache)
     setup = flow_setup(tiny, bed.porosity)
@@ -346,8 +346,8 @@ def test_liggghts_run_resumes_from_its_checkpoint(tiny, bed_cache, tmp_path):
     # The checkpoint holds the disks, not LIGGGHTS's contact history, so the resumed run
     # is not bit-identical to an uninterrupted one: checked are the continuity of the
     # series and the counts, and that another engine may not resume it.
-    from coupling.leakage.run import run_leakage
-    from coupling.output import read_time_series
+    from cavein.coupling.leakage.run import run_leakage
+    from cavein.coupling.output import read_time_series
 
     config = with_coupling(tiny, engine="liggghts", duration=0.06, checkpoint_every=2, snapshot_every=2)
     first = run_leakage(config, tmp_path, cache=bed_cache, progress=False, stop_after=4)
@@ -371,8 +371,8 @@ def test_sjkr_cohesion_acts_between_the_disks(tiny, bed_cache, tmp_path):
     # order kn / (pi R) (here 3e10 J/m^3) to matter; 5e9 is a sixth of that. Over the tiny
     # leak's 10 intervals the same 7 disks are lost with and without it (measured), so what
     # is checked is that the forces change: the wall loads differ.
-    from coupling.leakage.run import run_leakage
-    from coupling.output import read_time_series
+    from cavein.coupling.leakage.run import run_leakage
+    from cavein.coupling.output import read_time_series
 
     config = with_coupling(tiny, engine="liggghts", duration=0.1, snapshot_every=10, checkpoint_every=10)
     run_leakage(config, tmp_path / "loose", cache=bed_cache, progress=False)

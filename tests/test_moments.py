@@ -5,9 +5,9 @@ import logging
 import numpy as np
 import pytest
 
-import coupling.leakage.moments
-from coupling.config.moments import MomentSettings, moment_settings_from_toml
-from coupling.leakage.moments import KeyMoment, crown_pressure_kpa, detect_key_moments, find_key_moments
+import cavein.coupling.leakage.moments
+from cavein.coupling.config.moments import MomentSettings, moment_settings_from_toml
+from cavein.coupling.leakage.moments import KeyMoment, crown_pressure_kpa, detect_key_moments, find_key_moments
 
 DT = 0.01  # s, the paper's coupling interval
 TOLERANCE_S = 0.03  # three intervals
@@ -63,7 +63,7 @@ def test_paper_like_history_gives_six_moments_at_their_times(seed):
 
 def test_noise_alone_gives_no_moment_after_the_leak(caplog):
     flat = np.full(TIME.size, 10.0)
-    with caplog.at_level(logging.WARNING, logger="coupling.leakage.moments"):
+    with caplog.at_level(logging.WARNING, logger="cavein.coupling.leakage.moments"):
         moments = find_key_moments(TIME, history(flat, seed=3), LEAK, MomentSettings())
     assert [m.kind for m in moments] == ["leak_start"]
     assert "no crown load peak" in caplog.text
@@ -177,7 +177,7 @@ def test_key_moment_is_a_plain_record():
 
 
 def test_docstring_examples():
-    result = doctest.testmod(coupling.leakage.moments, optionflags=doctest.ELLIPSIS)
+    result = doctest.testmod(cavein.coupling.leakage.moments, optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
 
 

@@ -4,11 +4,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from coupling.leakage.monitor import MonitoringLayers, layer_settlement, load_layers, save_layers
+from cavein.coupling.leakage.monitor import MonitoringLayers, layer_settlement, load_layers, save_layers
 
 
 def FakeDisks(ids, y):
-    """What an engine hands coupling.leakage.monitor: IDs and (x, y) positions of local disks."""
+    """What an engine hands cavein.coupling.leakage.monitor: IDs and (x, y) positions of local disks."""
     return np.asarray(ids, dtype=np.int64), np.c_[np.zeros(len(ids)), np.asarray(y, dtype=float)]
 
 

@@ -18,10 +18,10 @@ import lammps
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.engines.lammps import contact_dashpot_variables
-from coupling.lammps.decks import deck_folder
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.lammps import contact_dashpot_variables
+from cavein.coupling.lammps.decks import deck_folder
+from cavein.coupling.lammps.plugin import load_plugin
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 PULL = 2000.0        # N: pull of each disk onto its wall (an overlap of 2e-5 m at rest on it)

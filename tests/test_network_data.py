@@ -6,8 +6,8 @@ import warnings
 import MDAnalysis as mda
 import numpy as np
 
-from coupling.output.network import write_network_data
-from coupling.output.snapshots import ContactNetwork
+from cavein.coupling.output.network import write_network_data
+from cavein.coupling.output.snapshots import ContactNetwork
 
 
 def test_mdanalysis_reads_contacts_as_bonds(tmp_path):

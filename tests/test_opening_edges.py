@@ -15,11 +15,11 @@ import lammps
 import numpy as np
 import pytest
 
-from coupling.lammps.decks import deck_folder
-from coupling.engines.lammps import open_wall
-from coupling.lammps.plugin import load_plugin
-from coupling.config.run import load_run_config
-from coupling.lammps.wall import wall_contacts
+from cavein.coupling.lammps.decks import deck_folder
+from cavein.coupling.engines.lammps import open_wall
+from cavein.coupling.lammps.plugin import load_plugin
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.lammps.wall import wall_contacts
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 SPEED = 0.5   # m/s: a disk of the face sliding along the ring, fast for a leak

@@ -18,8 +18,8 @@ import h5py
 import numpy as np
 import pytest
 
-from coupling.geometry.grid import CellGrid
-from coupling.output import (CELL_FIELD_UNITS, Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter,
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.output import (CELL_FIELD_UNITS, Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter,
                              export_csv, list_snapshots, read_snapshot, read_time_series,
                              truncate_time_series, write_pvd, write_vtk_cells)
 
@@ -44,8 +44,8 @@ def assert_rows_consistent(series, rows: int) -> None:
         assert series["opening_flow_m2_s"][i] == expected["opening_flow_m2_s"]
 
 
-@pytest.mark.parametrize("name", ["coupling.output", "coupling.output.atomic", "coupling.output.series",
-                                  "coupling.output.snapshots", "coupling.output.vtk"])
+@pytest.mark.parametrize("name", ["cavein.coupling.output", "cavein.coupling.output.atomic", "cavein.coupling.output.series",
+                                  "cavein.coupling.output.snapshots", "cavein.coupling.output.vtk"])
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0
@@ -144,7 +144,7 @@ WRITER = textwrap.dedent("""
     import numpy as np
     sys.path.insert(0, {repo!r})
     from tests.test_output import COLUMNS, row
-    from coupling.output import TimeSeriesWriter
+    from cavein.coupling.output import TimeSeriesWriter
     out = TimeSeriesWriter.create({path!r}, COLUMNS, metadata={{"run": "killed"}})
     i = 0
     while True:

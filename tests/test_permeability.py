@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-from coupling.geometry.grid import CellGrid
-from coupling.flow.permeability import (DEFAULT_N_MAX, DEFAULT_N_MIN, SOILS, KozenyCarman, area_porosity_from_3d,
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.flow.permeability import (DEFAULT_N_MAX, DEFAULT_N_MIN, SOILS, KozenyCarman, area_porosity_from_3d,
                                    conductivity_from_solid_fraction, kozeny_carman_ratio,
                                    porosity_3d_from_area)
 

@@ -6,9 +6,9 @@ import pathlib
 
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.strata.bed import build_bed
-from coupling.study.plan import MEASURED, Throughput, format_plan, plan_run, read_throughput
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.strata.bed import build_bed
+from cavein.coupling.study.plan import MEASURED, Throughput, format_plan, plan_run, read_throughput
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -54,7 +54,7 @@ def test_reads_a_bench_result(tmp_path):
 
 
 def test_plan_command_prints_the_plan_and_checks_its_options(capsys):
-    from coupling.cli import main
+    from cavein.coupling.cli import main
 
     assert main(["plan", str(EXAMPLES / "model_test.toml"), "--ranks", "2"]) == 0
     out = capsys.readouterr().out

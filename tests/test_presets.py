@@ -10,11 +10,11 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.leakage.moments import crown_pressure_kpa
-from coupling.output.series import read_time_series
-from coupling.study.run import run_study
-from coupling.config.study import load_study_config
-from coupling.study.sweep import load_sweep
+from cavein.coupling.leakage.moments import crown_pressure_kpa
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.study.run import run_study
+from cavein.coupling.config.study import load_study_config
+from cavein.coupling.study.sweep import load_sweep
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -100,7 +100,7 @@ def test_quick_preset_forms_a_cave_and_redistributes_the_crown_load(tmp_path, be
 def test_model_test_variants_differ_from_the_model_test_only_in_their_bonds():
     # The soil-B and 36 Pa presets and the strength map's cases are the model test but for
     # the bond strength: what the map finds holds for the preset it picks.
-    from coupling.study.sweep import load_sweep
+    from cavein.coupling.study.sweep import load_sweep
 
     base = load_study_config(EXAMPLES / "model_test.toml").run
     others = [load_study_config(EXAMPLES / f"{name}.toml").run for name in ("model_test_soilB", "model_test_table2_pa")]

@@ -74,7 +74,7 @@ def test_more_ranks_than_cores_lie_within_the_ensemble(tmp_path, reference, rank
 
 
 def test_a_fresh_bed_lies_within_the_seed_spread(tmp_path, reference):
-    from coupling.strata.bed import build_bed
+    from cavein.coupling.strata.bed import build_bed
 
     bed = build_bed(case.case_config().strata, tmp_path)
     failures = case.compare_beds(case.bed_statistics(bed), reference["bed_reference"], reference["bed_spread"])

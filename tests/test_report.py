@@ -17,16 +17,16 @@ import numpy as np
 import pytest
 from PIL import Image
 
-from coupling.leakage.run import run_leakage
-from coupling.config.moments import MomentSettings
-from coupling.leakage.moments import crown_pressure_kpa, find_key_moments
-from coupling.report import Figure, make_animation, make_figures
-from coupling.report.loads import history_figure, moment_loads, polar_figure, sector_column
-from coupling.report.monitoring import layer_profiles
-from coupling.report.ring import collapse_figure, deformed_figure, node_table
-from coupling.report.run_data import RunData
-from coupling.report.strata import CHAIN_SHARE, chain_segments, chains_figure
-from coupling.config.run import load_run_config
+from cavein.coupling.leakage.run import run_leakage
+from cavein.coupling.config.moments import MomentSettings
+from cavein.coupling.leakage.moments import crown_pressure_kpa, find_key_moments
+from cavein.coupling.report import Figure, make_animation, make_figures
+from cavein.coupling.report.loads import history_figure, moment_loads, polar_figure, sector_column
+from cavein.coupling.report.monitoring import layer_profiles
+from cavein.coupling.report.ring import collapse_figure, deformed_figure, node_table
+from cavein.coupling.report.run_data import RunData
+from cavein.coupling.report.strata import CHAIN_SHARE, chain_segments, chains_figure
+from cavein.coupling.config.run import load_run_config
 
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 INTERVALS = 4
@@ -55,9 +55,9 @@ def moments(run):
 
 
 def ring_under(rows):
-    from structural.config import RingConfig
-    from structural.loads import LoadTable
-    from structural.sequence import analyse
+    from cavein.structural.config import RingConfig
+    from cavein.structural.loads import LoadTable
+    from cavein.structural.sequence import analyse
 
     table = LoadTable.from_rows([(k + 1, 30.0 * s, float(p)) for k, row in enumerate(rows) for s, p in enumerate(row)])
     return analyse(RingConfig(), table)
@@ -70,9 +70,9 @@ def ring(run, moments):
 
 @pytest.fixture(scope="module")
 def paper_ring():
-    from structural.loads import LoadTable
-    from structural.sequence import analyse
-    from structural.tomlconfig import read_config
+    from cavein.structural.loads import LoadTable
+    from cavein.structural.sequence import analyse
+    from cavein.structural.tomlconfig import read_config
 
     config = read_config(ROOT / "examples" / "ring" / "paper_collapse.toml")
     return config, analyse(config, LoadTable.read_csv(ROOT / "examples" / "ring" / "paper_like_loads.csv"))
@@ -99,16 +99,16 @@ def test_every_figure_6_and_8_to_16_is_a_sensible_png_with_an_svg(figures):
 
 
 def test_without_a_ring_figures_14_to_16_are_skipped_and_said_so(run_dir, moments, tmp_path, caplog):
-    with caplog.at_level(logging.WARNING, logger="coupling.report.figures"):
+    with caplog.at_level(logging.WARNING, logger="cavein.coupling.report.figures"):
         figures = make_figures(run_dir, moments[:1], None, tmp_path)
     assert [f.number for f in figures] == [6] + list(range(8, 14))
     assert "figures 14-16" in caplog.text and "skipped" in caplog.text
 
 
 def test_at_rest_figure_shows_the_beds_loads_against_its_geostatic_pressure(run, bed_cache):
-    from coupling.report.at_rest import at_rest_reference
-    from coupling.strata.bed import build_bed
-    from coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
+    from cavein.coupling.report.at_rest import at_rest_reference
+    from cavein.coupling.strata.bed import build_bed
+    from cavein.coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
 
     # The run carries the loads of the bed it started from, measured at rest.
     bed = build_bed(run.strata, bed_cache)
@@ -131,7 +131,7 @@ def test_a_run_without_a_bed_record_skips_figure_6_and_says_so(run_dir, moments,
     shutil.copytree(run_dir, copy)
     with h5py.File(copy / "series.h5", "r+") as file:
         del file.attrs["bed"]
-    with caplog.at_level(logging.WARNING, logger="coupling.report.figures"):
+    with caplog.at_level(logging.WARNING, logger="cavein.coupling.report.figures"):
         figures = make_figures(copy, moments[:1], None, tmp_path / "figures")
     assert [f.number for f in figures] == list(range(8, 14))
     assert "figure 6" in caplog.text
@@ -270,9 +270,9 @@ def test_detection_runs_on_the_real_history(run):
         assert moment.time_s == run.time_s[moment.row] and moment.crown_pressure_kpa == crown[moment.row]
 
 
-@pytest.mark.parametrize("name", ["coupling.report", "coupling.report.style", "coupling.report.run_data",
-                                  "coupling.report.strata", "coupling.report.loads",
-                                  "coupling.report.animation"])
+@pytest.mark.parametrize("name", ["cavein.coupling.report", "cavein.coupling.report.style", "cavein.coupling.report.run_data",
+                                  "cavein.coupling.report.strata", "cavein.coupling.report.loads",
+                                  "cavein.coupling.report.animation"])
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0 and result.failed == 0

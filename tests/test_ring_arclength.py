@@ -3,10 +3,10 @@ fine load stepping reaches and follows the descending branch after it."""
 import numpy as np
 import pytest
 
-from structural.config import Joints, Layout, RingConfig, Soil, Solver
-from structural.model import LoadLevel, RingModel
-from structural.results import convergence
-from structural.static import follow_path, newton
+from cavein.structural.config import Joints, Layout, RingConfig, Soil, Solver
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import convergence
+from cavein.structural.static import follow_path, newton
 
 SHAPE = np.array([1.0, 0.8, 0.5, 0.4, 0.5, 0.8, 1.0, 0.8, 0.5, 0.4, 0.5, 0.8])
 

@@ -1,8 +1,8 @@
 """The geometrically exact beam: rigid motions are strain-free, the tangent is consistent."""
 import numpy as np
 
-from structural.config import Joints, Layout, Lining, RingConfig, Soil, Solver
-from structural.model import LoadLevel, RingModel
+from cavein.structural.config import Joints, Layout, Lining, RingConfig, Soil, Solver
+from cavein.structural.model import LoadLevel, RingModel
 
 
 def model_of(**kw):

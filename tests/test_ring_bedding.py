@@ -12,11 +12,11 @@ It shares no code with the finite elements.
 import numpy as np
 import pytest
 
-from structural.config import Geometry, Joints, Layout, Lining, RingConfig, Soil, Solver
-from structural.loads import sector_of
-from structural.model import LoadLevel, RingModel
-from structural.soil import SLACK
-from structural.static import follow_path
+from cavein.structural.config import Geometry, Joints, Layout, Lining, RingConfig, Soil, Solver
+from cavein.structural.loads import sector_of
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.soil import SLACK
+from cavein.structural.static import follow_path
 
 
 def ring(modulus):

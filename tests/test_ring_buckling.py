@@ -1,9 +1,9 @@
 """Ring buckling: 3 E I / R^3 under follower pressure, 4 E I / R^3 under dead radial load."""
 import pytest
 
-from structural.buckling import critical_pressure
-from structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
-from structural.model import RingModel
+from cavein.structural.buckling import critical_pressure
+from cavein.structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
+from cavein.structural.model import RingModel
 
 
 @pytest.mark.parametrize("follower, expected", [(True, 3.0), (False, 4.0)])

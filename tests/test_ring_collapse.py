@@ -3,10 +3,10 @@
 import numpy as np
 import pytest
 
-from structural.config import Joints, Layout, RingConfig, Soil, Solver
-from structural.loads import LoadState, LoadTable
-from structural.sequence import analyse
-from structural.tomlconfig import parse_config
+from cavein.structural.config import Joints, Layout, RingConfig, Soil, Solver
+from cavein.structural.loads import LoadState, LoadTable
+from cavein.structural.sequence import analyse
+from cavein.structural.tomlconfig import parse_config
 
 SHAPE = np.array([1.0, 0.8, 0.5, 0.4, 0.5, 0.8, 1.0, 0.8, 0.5, 0.4, 0.5, 0.8])
 

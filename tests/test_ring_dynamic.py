@@ -3,9 +3,9 @@ breathing mode, omega = sqrt(E / rho) / R, with twice the static hoop displaceme
 import numpy as np
 import pytest
 
-from structural.config import Joints, Layout, Lining, RingConfig, Soil, Solver
-from structural.dynamic import integrate, lowest_bending_frequency
-from structural.model import LoadLevel, RingModel
+from cavein.structural.config import Joints, Layout, Lining, RingConfig, Soil, Solver
+from cavein.structural.dynamic import integrate, lowest_bending_frequency
+from cavein.structural.model import LoadLevel, RingModel
 
 
 def test_step_pressure_doubles_the_static_displacement_at_half_period():

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from structural.config import Geometry, Joints, Layout, Lining, RingConfig, Soil, Solver
-from structural.model import LoadLevel, RingModel
-from structural.results import convergence, nodal_forces
-from structural.static import follow_path
+from cavein.structural.config import Geometry, Joints, Layout, Lining, RingConfig, Soil, Solver
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import convergence, nodal_forces
+from cavein.structural.static import follow_path
 
 
 def thin_ring(elements, thickness=0.001):

@@ -9,9 +9,9 @@ trapezoidal rule (alpha = 0) integrates the piecewise linear force exactly.
 import numpy as np
 import pytest
 
-from structural.config import Joints, Layout, Loading, RingConfig, Soil, Solver
-from structural.dynamic import _reduce, integrate, mass_matrix
-from structural.model import LoadLevel, RingModel
+from cavein.structural.config import Joints, Layout, Loading, RingConfig, Soil, Solver
+from cavein.structural.dynamic import _reduce, integrate, mass_matrix
+from cavein.structural.model import LoadLevel, RingModel
 
 
 def crown_impulse(bedding, alpha=0.0):

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from structural.config import Joints, Layout, RingConfig, Soil
-from structural.loads import LoadTable
-from structural.model import RingModel
-from structural.tomlconfig import parse_config, read_config
+from cavein.structural.config import Joints, Layout, RingConfig, Soil
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import RingModel
+from cavein.structural.tomlconfig import parse_config, read_config
 
 
 def test_joint_angles_must_sum_to_360():
@@ -81,8 +81,8 @@ def test_switches_and_non_finite_numbers_are_refused(section, key, value, messag
 def _ring_keys():
     import dataclasses
 
-    from structural.config import SECTIONS
-    from structural.tomlio import ALLOWED, FACTOR, TOML
+    from cavein.structural.config import SECTIONS
+    from cavein.structural.tomlio import ALLOWED, FACTOR, TOML
 
     for cls in SECTIONS:
         for item in dataclasses.fields(cls):
@@ -91,7 +91,7 @@ def _ring_keys():
 
 
 def test_every_ring_key_declares_its_range_and_a_converted_key_its_unit():
-    from structural.tomlio import key_unit
+    from cavein.structural.tomlio import key_unit
 
     keys = list(_ring_keys())
     assert len(keys) == 58  # 8 geometry, 5 layout, 14 lining, 8 joints, 4 soil, 5 loading, 14 solver
@@ -106,7 +106,7 @@ def test_every_ring_key_declares_its_range_and_a_converted_key_its_unit():
      if allowed.low is not None else (allowed.high + 1 if allowed.high is not None else "nonsense"))
     for cls, key, _, allowed in _ring_keys() if allowed.words or allowed.low is not None or allowed.high is not None])
 def test_every_bounded_ring_key_out_of_range_is_named_as_written(section, key, bad):
-    from structural.tomlio import key_unit, value_text
+    from cavein.structural.tomlio import key_unit, value_text
 
     allowed = {(c.SECTION, k): a for c, k, _, a in _ring_keys()}[section, key]
     bad = [bad] if allowed.sequence else bad

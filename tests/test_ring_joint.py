@@ -4,9 +4,9 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from structural.config import Joints, RingConfig
-from structural.joint import JointSprings
-from structural.mesh import RingMesh
+from cavein.structural.config import Joints, RingConfig
+from cavein.structural.joint import JointSprings
+from cavein.structural.mesh import RingMesh
 
 
 def joint_set(**kw):

@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-import structural.static as static
-from structural.dynamic import integrate
-from structural.loads import LoadTable
-from structural.model import LoadLevel, RingModel
-from structural.results import convergence
-from structural.tomlconfig import read_config
+import cavein.structural.static as static
+from cavein.structural.dynamic import integrate
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.results import convergence
+from cavein.structural.tomlconfig import read_config
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "ring"
 

@@ -2,10 +2,10 @@
 import numpy as np
 import pytest
 
-from structural.config import PAPER_JOINTS_DEG, Layout, Loading, RingConfig
-from structural.loads import LoadState
-from structural.mesh import RingMesh
-from structural.pressure import PressureLoad
+from cavein.structural.config import PAPER_JOINTS_DEG, Layout, Loading, RingConfig
+from cavein.structural.loads import LoadState
+from cavein.structural.mesh import RingMesh
+from cavein.structural.pressure import PressureLoad
 
 
 def test_sector_interpolation_is_periodic_and_linear():

@@ -2,9 +2,9 @@
 import numpy as np
 import pytest
 
-from structural.config import Geometry, Lining
-from structural.materials import ConcreteLaw, SteelLaw
-from structural.section import make_section
+from cavein.structural.config import Geometry, Lining
+from cavein.structural.materials import ConcreteLaw, SteelLaw
+from cavein.structural.section import make_section
 
 
 def test_lining_crushes_softens_and_remembers():

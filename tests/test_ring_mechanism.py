@@ -2,9 +2,9 @@
 ring bedded in soil springs carries the load."""
 import numpy as np
 
-from structural.config import Joints, Layout, RingConfig, Soil, Solver
-from structural.loads import LoadState, LoadTable
-from structural.sequence import analyse
+from cavein.structural.config import Joints, Layout, RingConfig, Soil, Solver
+from cavein.structural.loads import LoadState, LoadTable
+from cavein.structural.sequence import analyse
 
 # four joints at crown, waists and invert whose narrow contact (2 mm, 4 springs)
 # crushes under the ring's hoop force once an ovalising load opens them

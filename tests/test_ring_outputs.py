@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from coupling.cli import main
-from structural.outputs import NODE_COLUMNS, node_rows
-from structural.results import MomentRecord, NodeRecord, RingResult
-from structural.tomlconfig import read_config
+from cavein.coupling.cli import main
+from cavein.structural.outputs import NODE_COLUMNS, node_rows
+from cavein.structural.results import MomentRecord, NodeRecord, RingResult
+from cavein.structural.tomlconfig import read_config
 
 # A slender monolithic elastic ring (R/t about 58) with no soil: the thin-ring formulas hold.
 THIN_RING = """[geometry]

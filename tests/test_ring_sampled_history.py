@@ -12,11 +12,11 @@ the impulse (tests/test_ring_impulse.py does the same for one ramp).
 import numpy as np
 import pytest
 
-from coupling.study.history_loads import decimate
-from structural.config import Joints, Lining, Loading, RingConfig, Soil, Solver
-from structural.dynamic import _reduce, mass_matrix
-from structural.history import run_history
-from structural.model import RingModel
+from cavein.coupling.study.history_loads import decimate
+from cavein.structural.config import Joints, Lining, Loading, RingConfig, Soil, Solver
+from cavein.structural.dynamic import _reduce, mass_matrix
+from cavein.structural.history import run_history
+from cavein.structural.model import RingModel
 
 # Rigid joints and an elastic lining: no joint opens and no hinge forms, so the unbedded
 # ring is not stopped as a mechanism while the pulse passes.

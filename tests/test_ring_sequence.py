@@ -5,11 +5,11 @@ import json
 import numpy as np
 import pytest
 
-from structural import results
-from structural.cli import register
-from structural.config import Joints, Layout, RingConfig, Soil, Solver
-from structural.loads import LoadState, LoadTable
-from structural.sequence import analyse
+from cavein.structural import results
+from cavein.structural.cli import register
+from cavein.structural.config import Joints, Layout, RingConfig, Soil, Solver
+from cavein.structural.loads import LoadState, LoadTable
+from cavein.structural.sequence import analyse
 
 SHAPE = np.array([1.0, 0.8, 0.5, 0.4, 0.5, 0.8, 1.0, 0.8, 0.5, 0.4, 0.5, 0.8])
 

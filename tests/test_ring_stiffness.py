@@ -12,12 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from structural.config import Joints, Lining, RingConfig, Soil
-from structural.loads import LoadTable
-from structural.model import LoadLevel, RingModel
-from structural.sequence import analyse
-from structural.static import follow_path
-from structural.tomlconfig import read_config
+from cavein.structural.config import Joints, Lining, RingConfig, Soil
+from cavein.structural.loads import LoadTable
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.sequence import analyse
+from cavein.structural.static import follow_path
+from cavein.structural.tomlconfig import read_config
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples" / "ring"
 _spec = importlib.util.spec_from_file_location("independent_frame", EXAMPLES / "independent_frame.py")

@@ -20,11 +20,11 @@ import numpy as np
 import pytest
 from scipy.integrate import trapezoid
 
-from structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
-from structural.loads import LoadTable, interpolate
-from structural.model import LoadLevel, RingModel
-from structural.sequence import analyse
-from structural.static import follow_path
+from cavein.structural.config import Geometry, Joints, Layout, Lining, Loading, RingConfig, Soil, Solver
+from cavein.structural.loads import LoadTable, interpolate
+from cavein.structural.model import LoadLevel, RingModel
+from cavein.structural.sequence import analyse
+from cavein.structural.static import follow_path
 
 
 def elastic_ring(elements, thickness=0.007, **loading):

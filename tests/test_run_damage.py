@@ -29,9 +29,9 @@ import numpy as np
 import pytest
 
 import cavein
-from coupling.output.damaged import DamagedFile
-from coupling.output.rundir import clear_outputs
-from coupling.output.series import read_time_series
+from cavein.coupling.output.damaged import DamagedFile
+from cavein.coupling.output.rundir import clear_outputs
+from cavein.coupling.output.series import read_time_series
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 CAVEIN = str(pathlib.Path(sys.executable).parent / "cavein")

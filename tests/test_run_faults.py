@@ -21,16 +21,16 @@ import h5py
 import numpy as np
 import pytest
 
-from coupling.config.run import load_run_config
-from coupling.engines.lammps import LammpsEngine
-from coupling.leakage.run import run_leakage
-from coupling.leakage.signals import RunInterrupted
-from coupling.output.atomic import DiskFull, atomic_path
-from coupling.output.series import read_time_series
-from coupling.strata.bed import build_bed
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.engines.lammps import LammpsEngine
+from cavein.coupling.leakage.run import run_leakage
+from cavein.coupling.leakage.signals import RunInterrupted
+from cavein.coupling.output.atomic import DiskFull, atomic_path
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.strata.bed import build_bed
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
-# The installed command: `python -m coupling.cli` from the source tree (CI runs pytest there)
+# The installed command: `python -m cavein.coupling.cli` from the source tree (CI runs pytest there)
 # would import the uncompiled source package instead of the installed one.
 CAVEIN = [str(pathlib.Path(sys.executable).parent / "cavein")]
 
@@ -206,11 +206,11 @@ def test_a_checkpoint_failing_at_any_file_leaves_the_previous_one_resumable(
         if stage == "restart":
             patch.setattr(LammpsEngine, "checkpoint", _restart_cut_short(LammpsEngine.checkpoint))
             # The space left when LAMMPS failed: none (else the I/O error is not called a full disk).
-            patch.setattr("coupling.output.atomic.free_bytes", lambda path: 4096)
+            patch.setattr("cavein.coupling.output.atomic.free_bytes", lambda path: 4096)
         elif stage == "layers":
-            patch.setattr("coupling.leakage.run.save_layers", lambda layers, path: _full_after_some_bytes(path))
+            patch.setattr("cavein.coupling.leakage.run.save_layers", lambda layers, path: _full_after_some_bytes(path))
         else:
-            patch.setattr("coupling.leakage.run.write_json_atomic", lambda path, payload: _full_after_some_bytes(path))
+            patch.setattr("cavein.coupling.leakage.run.write_json_atomic", lambda path, payload: _full_after_some_bytes(path))
         with pytest.raises(DiskFull) as error:
             run_leakage(tiny, out, cache=bed_cache, progress=False, resume=True, stop_after=1)
     assert error.value.path == out / failing
@@ -284,7 +284,7 @@ def _signal_self_when(series: pathlib.Path, rows: int, signals: list) -> threadi
     """Send this process ``signals`` (distinct), back to back, once ``series`` has ``rows`` rows."""
     # The rows are counted in another process: HDF5 refuses to open a file for writing (the
     # writer opens series.h5 for each row) while the same process holds it open to read.
-    probe = ("import sys; from coupling.output import read_time_series; "
+    probe = ("import sys; from cavein.coupling.output import read_time_series; "
              "print(read_time_series(sys.argv[1]).rows)")
 
     def send():

@@ -14,12 +14,12 @@ import sys
 
 import pytest
 
-from coupling.config.physics import FREE_KEYS, changed_physics, physics_keys, run_keys
-from coupling.config.run import load_run_config
-from coupling.lammps.plugin import plugin_path
-from coupling.output.atomic import DiskFull, atomic_path, is_disk_full, write_json_atomic
-from coupling.output.lock import LOCK, RunFolderBusy, RunLock
-from coupling.output.rundir import RunFolder, RunFolderError
+from cavein.coupling.config.physics import FREE_KEYS, changed_physics, physics_keys, run_keys
+from cavein.coupling.config.run import load_run_config
+from cavein.coupling.lammps.plugin import plugin_path
+from cavein.coupling.output.atomic import DiskFull, atomic_path, is_disk_full, write_json_atomic
+from cavein.coupling.output.lock import LOCK, RunFolderBusy, RunLock
+from cavein.coupling.output.rundir import RunFolder, RunFolderError
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 

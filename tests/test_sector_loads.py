@@ -7,11 +7,11 @@ import lammps
 import numpy as np
 import pytest
 
-from coupling.geometry.tunnel import TunnelGeometry
-from coupling.lammps.decks import deck_folder
-from coupling.lammps.plugin import load_plugin, sector_samples
-from coupling.lammps.wall import wall_contacts
-from coupling.strata.sectors import sector_loads
+from cavein.coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.lammps.decks import deck_folder
+from cavein.coupling.lammps.plugin import load_plugin, sector_samples
+from cavein.coupling.lammps.wall import wall_contacts
+from cavein.coupling.strata.sectors import sector_loads
 
 RING = TunnelGeometry(0.08, 0.06, 0.02)
 KN, DENSITY, RADIUS = 1e8, 2700.0, 2.5e-3

@@ -8,15 +8,15 @@ from dataclasses import asdict, replace
 import numpy as np
 import pytest
 
-from coupling.config.timestep import critical_timestep
-from coupling.strata import bed as beds
-from coupling.strata.bed import BedNotAtRest, build_bed, load_bed, open_bed
-from coupling.config.strata import (BED_RECIPE, Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel,
+from cavein.coupling.config.timestep import critical_timestep
+from cavein.coupling.strata import bed as beds
+from cavein.coupling.strata.bed import BedNotAtRest, build_bed, load_bed, open_bed
+from cavein.coupling.config.strata import (BED_RECIPE, Bonds, Contacts, Domain, Opening, Particles, StrataConfig, Tunnel,
                                     strata_from_toml)
-from coupling.lammps.measure import bed_weight, wall_reaction
-from coupling.lammps.wall import wall_contacts
-from coupling.strata.sectors import sector_loads
-from structural.angles import SECTORS
+from cavein.coupling.lammps.measure import bed_weight, wall_reaction
+from cavein.coupling.lammps.wall import wall_contacts
+from cavein.coupling.strata.sectors import sector_loads
+from cavein.structural.angles import SECTORS
 
 SMALL = StrataConfig(domain=Domain(0.2, 0.16), tunnel=Tunnel(0.04, 0.06), opening=Opening(arc_length=0.012),
                      particles=Particles(d_min=0.003, d_max=0.005, allow_small_res=True))
@@ -80,7 +80,7 @@ def test_bonded_bed_has_bonds_between_touching_disks(small_bed, tmp_path):
     assert small_bed.at_rest.is_file()
     lmp, _ = open_bed(SMALL, small_bed, log=tmp_path / "log.lammps", source="restart")
     try:
-        from coupling.lammps.contacts import bond_counts
+        from cavein.coupling.lammps.contacts import bond_counts
 
         lmp.command("run 100")
         counts = bond_counts(lmp)
@@ -174,8 +174,8 @@ def test_rolling_friction_reads_from_toml():
 
 
 def test_only_contacts_on_the_ring_load_the_sectors():
-    from coupling.strata.sectors import sector_loads
-    from coupling.geometry.tunnel import TunnelGeometry
+    from cavein.coupling.strata.sectors import sector_loads
+    from cavein.coupling.geometry.tunnel import TunnelGeometry
 
     tunnel = TunnelGeometry(0.1, 0.2, 0.062)
     # On the ring at the crown and at 90 deg, and one on the pocket's arc inside the ring.

@@ -7,10 +7,10 @@ import types
 import numpy as np
 import pytest
 
-from coupling.geometry.grid import CellGrid
-from coupling.study.caves import cave_height, falling_clusters
-from coupling.study.impacts import impact_event
-from coupling.study.strength_map import Impact, arch_cycles, regime
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.study.caves import cave_height, falling_clusters
+from cavein.coupling.study.impacts import impact_event
+from cavein.coupling.study.strength_map import Impact, arch_cycles, regime
 
 
 @pytest.mark.parametrize("duration", [0.002, 0.02])

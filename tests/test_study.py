@@ -8,11 +8,11 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.cli import main
-from coupling.output.series import read_time_series
-from coupling.config.study import load_study_config
-from structural.loads import LoadTable
-from structural.sequence import analyse
+from cavein.coupling.cli import main
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.config.study import load_study_config
+from cavein.structural.loads import LoadTable
+from cavein.structural.sequence import analyse
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 FIGURES = (6, *range(8, 17))   # Fig. 6: the bed at rest against geostatic
@@ -130,8 +130,8 @@ def test_ring_through_the_whole_history(tiny_study, tmp_path):
 
 
 def test_ring_through_the_sampled_history(tiny_study, tmp_path):
-    from coupling.leakage.outputs import read_sector_samples
-    from coupling.study.history_loads import decimate
+    from cavein.coupling.leakage.outputs import read_sector_samples
+    from cavein.coupling.study.history_loads import decimate
 
     config, out = tiny_study
     history_config = tmp_path / "history.toml"

@@ -7,8 +7,8 @@ import pathlib
 import numpy as np
 import pytest
 
-from coupling.output.series import read_time_series
-from coupling.study.sweep import load_sweep, run_sweep
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.study.sweep import load_sweep, run_sweep
 
 EXAMPLES = pathlib.Path(__file__).resolve().parents[1] / "examples"
 
@@ -57,8 +57,8 @@ def test_bad_sweep_fails_before_any_run(tmp_path, cases, message):
 def test_a_stopped_case_continues_from_its_checkpoint(tmp_path, bed_cache, monkeypatch):
     # A long sweep outlasts a sitting: its case stopped mid-run continues where it stopped,
     # when it started with the same overrides; with other overrides it starts afresh.
-    import coupling.study.sweep as sweep_module
-    from coupling.leakage.run import run_leakage
+    import cavein.coupling.study.sweep as sweep_module
+    from cavein.coupling.leakage.run import run_leakage
 
     base = _base(tmp_path)
     base.write_text(base.read_text().replace("duration_s = 0.03", "duration_s = 0.06")

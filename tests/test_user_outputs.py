@@ -14,12 +14,12 @@ import h5py
 import numpy as np
 import pytest
 
-from coupling.cli import main
-from coupling.leakage.outputs import LAYER_AXIS, SECTOR_AXIS, series_columns
-from coupling.output.network import DUMP_COLUMNS, OVITO_COLUMNS, write_contacts_dump
-from coupling.output.series import Axis, TimeSeriesWriter, read_time_series
-from coupling.output.snapshots import ContactNetwork
-from structural.angles import SECTOR_ANGLES
+from cavein.coupling.cli import main
+from cavein.coupling.leakage.outputs import LAYER_AXIS, SECTOR_AXIS, series_columns
+from cavein.coupling.output.network import DUMP_COLUMNS, OVITO_COLUMNS, write_contacts_dump
+from cavein.coupling.output.series import Axis, TimeSeriesWriter, read_time_series
+from cavein.coupling.output.snapshots import ContactNetwork
+from cavein.structural.angles import SECTOR_ANGLES
 
 REPO = pathlib.Path(__file__).resolve().parents[1]
 HEIGHTS = (0.02, 0.05, 0.08)
@@ -175,11 +175,11 @@ def test_contacts_dump_local_holds_ids_forces_and_the_bonded_flag(tmp_path):
 def _ranged_keys():
     import dataclasses
 
-    from coupling.config.moments import MomentSettings
-    from coupling.config.run import CouplingSettings
-    from coupling.config.strata import STRATA_SECTIONS
-    from coupling.config.study import ReportSettings
-    from structural.tomlio import ALLOWED, TOML
+    from cavein.coupling.config.moments import MomentSettings
+    from cavein.coupling.config.run import CouplingSettings
+    from cavein.coupling.config.strata import STRATA_SECTIONS
+    from cavein.coupling.config.study import ReportSettings
+    from cavein.structural.tomlio import ALLOWED, TOML
 
     for cls in (*STRATA_SECTIONS, CouplingSettings, MomentSettings, ReportSettings):
         for item in dataclasses.fields(cls):
@@ -191,8 +191,8 @@ def _ranged_keys():
 @pytest.mark.parametrize("cls, key, allowed", list(_ranged_keys()),
                          ids=[f"{c.SECTION}.{k}" for c, k, _ in _ranged_keys()])
 def test_every_key_out_of_its_range_is_named_with_the_value_as_written(cls, key, allowed):
-    from coupling.config.study import study_config_from_toml
-    from structural.tomlio import value_text
+    from cavein.coupling.config.study import study_config_from_toml
+    from cavein.structural.tomlio import value_text
 
     if allowed.words:
         bad = "nonsense"
@@ -212,7 +212,7 @@ def test_every_key_out_of_its_range_is_named_with_the_value_as_written(cls, key,
 
 
 def test_cavein_config_prints_every_key_with_its_unit_default_and_range(capsys):
-    from structural.tomlio import describe_keys
+    from cavein.structural.tomlio import describe_keys
 
     assert main(["config", str(REPO / "examples" / "tiny.toml")]) == 0
     lines = capsys.readouterr().out.splitlines()
@@ -229,8 +229,8 @@ def test_cavein_config_prints_every_key_with_its_unit_default_and_range(capsys):
 def test_cavein_config_prints_every_ring_key_with_its_unit_default_and_range(capsys):
     import dataclasses
 
-    from structural.config import SECTIONS
-    from structural.tomlio import ALLOWED, TOML, key_unit
+    from cavein.structural.config import SECTIONS
+    from cavein.structural.tomlio import ALLOWED, TOML, key_unit
 
     assert main(["config", str(REPO / "examples" / "tiny.toml")]) == 0
     out = capsys.readouterr().out

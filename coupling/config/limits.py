@@ -1,6 +1,6 @@
 """What a run may count: steps, cells, disks and samples within the engine's integers and memory.
 
-Checked with the config (:class:`coupling.config.run.RunConfig`), so that ``cavein plan``,
+Checked with the config (:class:`cavein.coupling.config.run.RunConfig`), so that ``cavein plan``,
 ``cavein config FILE`` and every run refuse a model that cannot run before any work, naming
 the key the user wrote and the largest (or smallest) value that fits:
 
@@ -12,7 +12,7 @@ the key the user wrote and the largest (or smallest) value that fits:
 * memory: the direct flow solve takes about :data:`BYTES_PER_PRESSURE_CELL` a pressure cell
   (measured with scipy's ``spsolve`` on the 5-point Laplacian: 1.6, 1.8 and 2.1 kB per
   cell at 9e4, 3.6e5 and 1e6 cells, peak resident set), a disk about 1.12 kB
-  (:data:`coupling.study.plan.MEASURED`), against this machine's physical memory.
+  (:data:`cavein.coupling.study.plan.MEASURED`), against this machine's physical memory.
 """
 from __future__ import annotations
 
@@ -74,7 +74,7 @@ def check_counts(config, name) -> None:
     memory = physical_memory()
     # Imported here: the engine's module imports this package. Its sampling period, the rows
     # of the interval's window that fix sector/loads holds and rank 0 copies into the file.
-    from coupling.engines.lammps import loads_every
+    from cavein.coupling.engines.lammps import loads_every
     samples = steps // loads_every(config)
     need = samples * 13 * 8 * 3
     if memory is not None and need > memory:

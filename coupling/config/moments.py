@@ -1,6 +1,6 @@
 """How key moments are found: the ``[moments]`` section of a run config (s, kPa).
 
-The detection itself is :mod:`coupling.leakage.moments`.
+The detection itself is :mod:`cavein.coupling.leakage.moments`.
 """
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-from structural.tomlio import Allowed, above, at_least, check_keys, key, read_section, whole
+from cavein.structural.tomlio import Allowed, above, at_least, check_keys, key, read_section, whole
 
 
 @dataclass(frozen=True)

@@ -14,8 +14,8 @@ import dataclasses
 import math
 from typing import Any
 
-from coupling.config.run import CouplingSettings, RunConfig
-from coupling.config.strata import STRATA_SECTIONS
+from cavein.coupling.config.run import CouplingSettings, RunConfig
+from cavein.coupling.config.strata import STRATA_SECTIONS
 
 #: Keys that may change on a resume: the run's length, the output and checkpoint cadence,
 #: the speed limit that only stops a run (it does not act on the disks), and when the ranks

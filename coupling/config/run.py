@@ -7,7 +7,7 @@ TOML layout (units in the key names; every key optional, unknown keys refused)::
 ``strata.bonds``: the strengths are forces (``_N``) or, both given, stresses over the bond
 section (``_Pa``). ``coupling``: ``snapshot_every`` and ``checkpoint_every`` count coupling
 intervals; ``engine`` is ``"lammps"`` or ``"liggghts"``, the DEM code that runs the strata
-stage (:mod:`coupling.engines`).
+stage (:mod:`cavein.coupling.engines`).
 """
 from __future__ import annotations
 
@@ -17,16 +17,16 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import ClassVar
 
-from coupling.config.strata import STRATA_SECTIONS, Contacts, Domain, StrataConfig, strata_from_toml
-from coupling.config.limits import check_counts
-from coupling.config.timestep import critical_timestep, stable_timestep
-from coupling.flow.permeability import SOILS
-from coupling.geometry.grid import CellGrid
-from structural.tomlio import (Allowed, above, at_least, check_keys, key, one_of, read_section, read_toml_file, refuse,
+from cavein.coupling.config.strata import STRATA_SECTIONS, Contacts, Domain, StrataConfig, strata_from_toml
+from cavein.coupling.config.limits import check_counts
+from cavein.coupling.config.timestep import critical_timestep, stable_timestep
+from cavein.coupling.flow.permeability import SOILS
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.structural.tomlio import (Allowed, above, at_least, check_keys, key, one_of, read_section, read_toml_file, refuse,
                                reject_unknown_sections, setting, toml_layout, toml_name, whole, within)
 
 
-#: The DEM codes that can run the strata stage (:mod:`coupling.engines`).
+#: The DEM codes that can run the strata stage (:mod:`cavein.coupling.engines`).
 ENGINES = ("lammps", "liggghts")
 
 #: The seepage force laws (``[coupling] drag_law``).
@@ -45,7 +45,7 @@ class CouplingSettings:
     the Kozeny-Carman conductivity. ``pressure_cell``: the cells of the pressure and the
     drag (m; None: ``cell``, the paper's single grid); a whole fraction of ``cell`` (at least
     ``d_max`` with the LIGGGHTS engine), so that the head held on the opening's wall reaches the disks of the face
-    (:mod:`coupling.leakage.flow`). ``soil``: Table 1 soil whose
+    (:mod:`cavein.coupling.leakage.flow`). ``soil``: Table 1 soil whose
     measured conductivity the bed's initial porosity maps to (Kozeny-Carman is calibrated on
     the consolidated bed's measured area porosity, converted to 3D). ``water_table``: elevation (m; None: the strata top). ``snapshot_every`` and
     ``checkpoint_every``: in intervals. ``timestep``: None picks a fifth of sqrt(m_min/k).
@@ -55,7 +55,7 @@ class CouplingSettings:
     ``V gamma_w i / (1 - n)``: the whole seepage force of Darcy flow, ``gamma_w i`` per unit
     volume of soil, shared by its disks (n: the porosity cell's area porosity), which adds
     the fluid-grain drag ``n gamma_w i`` per unit volume that the paper's form leaves out.
-    The buoyancy ``V gamma_w`` is the same in both (:mod:`coupling.leakage.flow`).
+    The buoyancy ``V gamma_w`` is the same in both (:mod:`cavein.coupling.leakage.flow`).
     ``balance_threshold``: at the end of each interval, when the rank holding the most disks
     holds more than this times the mean, LAMMPS shifts the ranks' subdomain boundaries until
     they hold about as many (``fix balance``; the cave empties part of the box).

@@ -1,6 +1,6 @@
 """What defines a strata model, in SI units, checked before LAMMPS starts.
 
-Angles around the tunnel follow :mod:`coupling.geometry.tunnel` (degrees from the crown, clockwise).
+Angles around the tunnel follow :mod:`cavein.coupling.geometry.tunnel` (degrees from the crown, clockwise).
 The paper's model (its section 3.1.2 and Table 2) is the default: an 800 x 660 mm soil box,
 a tunnel of 124 mm outer diameter with its crown 400 mm below the surface, and a 5 cm
 opening at the left waist spanning the 270 and 300 degree sectors.
@@ -13,8 +13,8 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import ClassVar
 
-from coupling.geometry.tunnel import TunnelGeometry, opening_arc
-from structural.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections, setting,
+from cavein.coupling.geometry.tunnel import TunnelGeometry, opening_arc
+from cavein.structural.tomlio import (above, at_least, check_keys, key, read_section, refuse, reject_unknown_sections, setting,
                                switch, whole, within)
 
 BED_RECIPE = 5
@@ -22,7 +22,7 @@ BED_RECIPE = 5
 packing's overlap test computed without numpy's CPU-dependent SIMD paths; 4: the bed is
 settled as level ground and the tunnel put into it afterwards; 5: the tunnel is cut out of
 the level bed, each disk the wall line crosses keeping its part outside,
-:mod:`coupling.strata.bed`)."""
+:mod:`cavein.coupling.strata.bed`)."""
 
 LEVEL_RECIPE = 1
 """Version of the level bed's procedure (``strata_pack.in``), part of :meth:`StrataConfig.level_key`."""

@@ -1,11 +1,11 @@
 """The config of a whole study (``cavein run``): strata, coupling, key moments, ring, report.
 
-One TOML file, every section optional, unknown sections and keys refused with their name (key moments: :mod:`coupling.leakage.moments`)::
+One TOML file, every section optional, unknown sections and keys refused with their name (key moments: :mod:`cavein.coupling.leakage.moments`)::
 
-    [strata.*], [coupling]   the leakage run (see :mod:`coupling.config.run`)
+    [strata.*], [coupling]   the leakage run (see :mod:`cavein.coupling.config.run`)
     [ring]                   config_file = "ring.toml" (relative to this file), and/or the ring's
                              own sections inline as [ring.geometry], [ring.joints], ...
-                             (see :mod:`structural.tomlconfig`); default: the paper's 1:50 ring
+                             (see :mod:`cavein.structural.tomlconfig`); default: the paper's 1:50 ring
     [moments]                {moments keys}
     [report]                 {report keys}
 
@@ -27,11 +27,11 @@ import pathlib
 from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
-from coupling.config.moments import MomentSettings, moment_settings_from_toml
-from coupling.config.run import CouplingSettings, RunConfig, run_config_from_toml
-from structural.config import RingConfig
-from structural.tomlconfig import parse_config
-from structural.tomlio import (check_keys, key, key_table, read_section, read_toml_file, switch, toml_name, whole,
+from cavein.coupling.config.moments import MomentSettings, moment_settings_from_toml
+from cavein.coupling.config.run import CouplingSettings, RunConfig, run_config_from_toml
+from cavein.structural.config import RingConfig
+from cavein.structural.tomlconfig import parse_config
+from cavein.structural.tomlio import (check_keys, key, key_table, read_section, read_toml_file, switch, toml_name, whole,
                                within)
 
 
@@ -46,11 +46,11 @@ class ReportSettings:
     ``sector_samples.h5``) through every sample the DEM took of the loads, or every
     ``history_decimation``-th of them (0, the default: the last of each interval) and always each
     interval's peak of each sector
-    (:mod:`coupling.study.history_loads`); otherwise through the interval means of every
+    (:mod:`cavein.coupling.study.history_loads`); otherwise through the interval means of every
     ``history_stride``-th coupling interval.
     ``friction_angle_deg``: the soil's calibrated friction angle (deg), for K0 = 1 - sin(phi)
     of the geostatic pressure the at-rest loads are drawn against (Fig. 6); the default, 17,
-    is that of disks that roll freely (:mod:`coupling.strata.calibrate`), as in the quick
+    is that of disks that roll freely (:mod:`cavein.coupling.strata.calibrate`), as in the quick
     preset; a soil with rolling resistance sets its own (soil B's 37.25 in the model test).
     """
 

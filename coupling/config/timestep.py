@@ -3,7 +3,7 @@ cavein runs at (s). Config checks need them, and so do the stages that run the s
 
 Examples
 --------
->>> from coupling.config.strata import StrataConfig
+>>> from cavein.coupling.config.strata import StrataConfig
 >>> config = StrataConfig()
 >>> round(stable_timestep(config) / critical_timestep(config), 12)
 0.2
@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 
-from coupling.config.strata import StrataConfig
+from cavein.coupling.config.strata import StrataConfig
 
 
 def critical_timestep(config: StrataConfig) -> float:

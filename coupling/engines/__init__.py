@@ -1,6 +1,6 @@
 """DEM engines the coupled leakage run can drive: LAMMPS (with cavein's plugin) and LIGGGHTS.
 
-:mod:`coupling.leakage.run` runs one coupling loop and talks to the DEM only through the
+:mod:`cavein.coupling.leakage.run` runs one coupling loop and talks to the DEM only through the
 operations of :class:`Engine`; each engine module adapts one code to them. Every call is
 collective under MPI (the LAMMPS engine runs on every rank; LIGGGHTS is serial).
 SI units: m, s, kg, N (per metre of tunnel), Pa.
@@ -11,9 +11,9 @@ from typing import Protocol
 
 import numpy as np
 
-from coupling.config.run import ENGINES
-from coupling.engines.lammps import LammpsEngine
-from coupling.engines.liggghts import LiggghtsEngine
+from cavein.coupling.config.run import ENGINES
+from cavein.coupling.engines.lammps import LammpsEngine
+from cavein.coupling.engines.liggghts import LiggghtsEngine
 
 
 class Engine(Protocol):
@@ -65,7 +65,7 @@ class Engine(Protocol):
         """Most disks on one rank over the mean per rank (1 on one rank; a collective call)."""
 
     def bond_counts(self) -> dict[str, int]:
-        """Counts as :func:`coupling.lammps.contacts.bond_counts` (zeros where the engine has no bonds)."""
+        """Counts as :func:`cavein.coupling.lammps.contacts.bond_counts` (zeros where the engine has no bonds)."""
 
     def drag_totals(self) -> tuple[float, float, int]:
         """Total seepage force (N/m) at the last step and the disks outside the flow grid."""

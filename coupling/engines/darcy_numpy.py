@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.grid import CellGrid
 
 
 def _chord_antiderivative(r, x):

@@ -1,7 +1,7 @@
 """The LAMMPS engine: cavein's plugin (``fix darcy/drag``, linear contact bonds) on the PyPI wheel.
 
 The set-up is the deck ``lammps_inputs/strata_leak.in`` on the bed at rest; drag and
-porosity go through :class:`coupling.lammps.plugin.DarcyDragFix`, the inrush through ``fix
+porosity go through :class:`cavein.coupling.lammps.plugin.DarcyDragFix`, the inrush through ``fix
 evaporate``, wall loads through the per-atom contacts of cavein's ``fix tunnel/wall``. Runs on every MPI rank.
 """
 from __future__ import annotations
@@ -12,12 +12,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.lammps.contacts import bond_counts, force_chains
-from coupling.lammps.decks import deck_folder, run_deck
-from coupling.lammps.plugin import DarcyDragFix, sector_samples
-from coupling.flow.water import GAMMA_W
-from coupling.lammps.wall import wall_contacts
-from coupling.strata.bed import model_variables, open_bed
+from cavein.coupling.lammps.contacts import bond_counts, force_chains
+from cavein.coupling.lammps.decks import deck_folder, run_deck
+from cavein.coupling.lammps.plugin import DarcyDragFix, sector_samples
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.lammps.wall import wall_contacts
+from cavein.coupling.strata.bed import model_variables, open_bed
 
 
 def leak_variables(config, setup, out: pathlib.Path, floor: float = 0.0, ranks: int = 1) -> dict[str, object]:
@@ -83,7 +83,7 @@ def open_wall(lmp, config, deck: str = "lean_wall_open.in") -> None:
 
 @dataclass
 class LammpsEngine:
-    """A LAMMPS instance running ``strata_leak.in`` (see :class:`coupling.engines.Engine`)."""
+    """A LAMMPS instance running ``strata_leak.in`` (see :class:`cavein.coupling.engines.Engine`)."""
 
     lmp: object
     library: object

@@ -1,7 +1,7 @@
 """The LIGGGHTS engine: the strata leakage stage on LIGGGHTS 3.8 (Debian), serial.
 
 LIGGGHTS starts from the same bed at rest as the LAMMPS engine (``at_rest.restart`` of
-:func:`coupling.strata.bed.build_bed`, read back through LAMMPS and written as a LIGGGHTS
+:func:`cavein.coupling.strata.bed.build_bed`, read back through LAMMPS and written as a LIGGGHTS
 data file): the two engines then differ only in how they run the leak, which is what a
 comparison needs, and the bed stages (packing, bonding, rest) keep one implementation.
 So this engine also needs the LAMMPS wheel and cavein's plugin, for the bed.
@@ -12,17 +12,17 @@ How the LAMMPS engine's pieces map (decks in ``lammps_inputs/liggghts/``):
   dashpot; PFC local damping as ``fix addforce`` of ``-damping |F| sign(v)`` (forces only:
   LIGGGHTS cannot add torques, so spins are undamped).
 * drag: LIGGGHTS cannot load plugins. Python computes ``-V grad(p)`` for every disk
-  (:func:`coupling.engines.darcy_numpy.seepage_force`, the plugin's field) and writes it
+  (:func:`cavein.coupling.engines.darcy_numpy.seepage_force`, the plugin's field) and writes it
   into ``fix property/atom`` values that ``fix addforce`` applies. The values are
   refreshed every ``drag_every`` steps (default: the inrush schedule, a hundredth of a
   coupling interval; and at every hand-over of a pressure field), so in between a disk
   carries the force of where it was at the last refresh, and a new value acts half a step
   late (the first half-step of a run reuses the forces of the last one). The LAMMPS
   plugin re-evaluates the force at every step.
-* porosity: :func:`coupling.engines.darcy_numpy.solid_fraction`, the exact overlap.
+* porosity: :func:`cavein.coupling.engines.darcy_numpy.solid_fraction`, the exact overlap.
 * inrush: no ``fix evaporate`` in LIGGGHTS; between chunks Python counts and weighs the
   disks inside the inrush region and ``delete_atoms`` removes them.
-* tunnel wall: a ring mesh (:mod:`coupling.engines.ring_mesh`), swapped for the ring less
+* tunnel wall: a ring mesh (:mod:`cavein.coupling.engines.ring_mesh`), swapped for the ring less
   the opening arc; wall forces from ``store_force``, the contact point taken as the
   disk centre's projection on the ring. There is no pocket behind the opening: disks
   fall freely into the tunnel until they are removed.
@@ -47,18 +47,18 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.spatial import cKDTree
 
-from coupling.config.strata import Bonds
-from coupling.engines.darcy_numpy import seepage_force, solid_fraction
-from coupling.engines.lammps import inrush_every, inrush_radius
-from coupling.engines.liggghts_process import LiggghtsProcess
-from coupling.engines.ring_mesh import write_ring_stl
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.grid import CellGrid
-from coupling.lammps.contacts import COUNT_NAMES
-from coupling.lammps.decks import deck_folder
-from coupling.lammps.restart import read_restart_disks
-from coupling.strata.bed import model_variables
-from structural.tomlio import toml_name
+from cavein.coupling.config.strata import Bonds
+from cavein.coupling.engines.darcy_numpy import seepage_force, solid_fraction
+from cavein.coupling.engines.lammps import inrush_every, inrush_radius
+from cavein.coupling.engines.liggghts_process import LiggghtsProcess
+from cavein.coupling.engines.ring_mesh import write_ring_stl
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.lammps.contacts import COUNT_NAMES
+from cavein.coupling.lammps.decks import deck_folder
+from cavein.coupling.lammps.restart import read_restart_disks
+from cavein.coupling.strata.bed import model_variables
+from cavein.structural.tomlio import toml_name
 
 ATOM_FIELDS = ("id", "x", "v", "omega", "radius", "rmass")
 
@@ -82,7 +82,7 @@ def write_liggghts_data(path: pathlib.Path, disks: dict[str, np.ndarray], box: t
 
 @dataclass
 class LiggghtsEngine:
-    """A LIGGGHTS instance in a child process (see :class:`coupling.engines.Engine`)."""
+    """A LIGGGHTS instance in a child process (see :class:`cavein.coupling.engines.Engine`)."""
 
     process: LiggghtsProcess
     config: object
@@ -127,7 +127,7 @@ class LiggghtsEngine:
                    drag_every: int | None = None, log_name: str | None = None,
                    floor: float = 0.0) -> "LiggghtsEngine":
         """The engine on the disks ``disks`` (arrays ``id, x, v, omega, radius, rmass``), the box
-        floor at height ``floor`` (m; the bed's, :attr:`coupling.strata.bed.Bed.floor`)."""
+        floor at height ``floor`` (m; the bed's, :attr:`cavein.coupling.strata.bed.Bed.floor`)."""
         if config.strata.bonds.enabled:
             raise ValueError(f"engine = 'liggghts' has no bonded-particle model: set {toml_name(Bonds, 'enabled')} "
                              "= false (or use engine = 'lammps' for bonded soil)")

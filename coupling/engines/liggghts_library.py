@@ -2,7 +2,7 @@
 
 LIGGGHTS 3.8 ships no Python wrapper, only LAMMPS's old C interface (``library.h``). This
 module is imported by the engine's child process only: a LIGGGHTS error calls ``exit()``
-and ends the process that loaded the library (see :mod:`coupling.engines.liggghts_process`).
+and ends the process that loaded the library (see :mod:`cavein.coupling.engines.liggghts_process`).
 Per-atom arrays are copied out, because LIGGGHTS sorts and regrows them during a run.
 """
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 A LIGGGHTS error in library mode calls ``exit(1)``: loaded into the driver's process it
 would end the run with no message and leave half-written outputs. The instance lives in a
-child process (:mod:`coupling.engines.liggghts_worker`) instead, behind a socket pair;
+child process (:mod:`cavein.coupling.engines.liggghts_worker`) instead, behind a socket pair;
 when the child dies, the parent raises :class:`LiggghtsError` with the ``ERROR:`` line of
 the LIGGGHTS log, and the driver's ``finally`` closes its outputs as for any exception.
 Arrays travel pickled (a 20k-disk position array is about 0.5 MB).
@@ -17,7 +17,7 @@ from multiprocessing.connection import Connection
 
 import numpy as np
 
-from coupling.engines.liggghts_library import library_path
+from cavein.coupling.engines.liggghts_library import library_path
 
 WORKER = pathlib.Path(__file__).with_name("liggghts_worker.py")
 

@@ -1,7 +1,7 @@
 """The child process that holds a LIGGGHTS instance and answers requests over a socket.
 
-Started by :class:`coupling.engines.liggghts_process.LiggghtsProcess` as a script, not as
-``coupling.engines....``: importing the ``coupling`` package loads the mpich library that
+Started by :class:`cavein.coupling.engines.liggghts_process.LiggghtsProcess` as a script, not as
+``cavein.coupling.engines....``: importing the ``coupling`` package loads the mpich library that
 LAMMPS needs, and LIGGGHTS is linked against OpenMPI; the two must never share a process.
 
 Protocol: the parent sends ``(operation, arguments)``; the child answers ``("ok", value)``

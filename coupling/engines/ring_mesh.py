@@ -12,7 +12,7 @@ import pathlib
 
 import numpy as np
 
-from coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.geometry.tunnel import TunnelGeometry
 
 
 def ring_vertices(tunnel: TunnelGeometry, segments: int = 720, gap_deg: tuple[float, float] | None = None):

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry
 
 
 def open_fraction(grid: CellGrid, tunnel: TunnelGeometry, samples: int = 64) -> np.ndarray:

@@ -18,8 +18,8 @@ tunnel) once, and :meth:`TunnelFlowModel.solve` is then called every coupling in
 
 Examples
 --------
->>> from coupling.geometry.grid import CellGrid
->>> from coupling.geometry.tunnel import TunnelGeometry, opening_arc
+>>> from cavein.coupling.geometry.grid import CellGrid
+>>> from cavein.coupling.geometry.tunnel import TunnelGeometry, opening_arc
 >>> grid = CellGrid(x0=0.0, y0=0.0, dx=0.02, dy=0.02, nx=40, ny=33)
 >>> tunnel = TunnelGeometry(cx=0.4, cy=0.198, radius=0.062)
 >>> model = build_tunnel_flow(grid, tunnel, opening_arc(285.0, 0.05, 0.062), water_table=0.66)
@@ -37,10 +37,10 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import connected_components
 from scipy.sparse.linalg import splu, spsolve
 
-from coupling.flow.wall_drain import WallDrain, wall_drain
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.flow.wall_drain import WallDrain, wall_drain
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry
 
 SIDES = ("left", "right", "bottom", "top")
 
@@ -102,7 +102,7 @@ class FlowField:
     flux_x, flux_y : face fluxes (m^3/s/m), shaped ``(ny, nx+1)`` and ``(ny+1, nx)``.
     boundary : water through each side, see :class:`SideFlow`.
     fixed_inflow : net flow (m^3/s/m) from the soil into the fixed cells.
-    drain, drain_inflow : the drained wall (:class:`~coupling.flow.wall_drain.WallDrain`, or
+    drain, drain_inflow : the drained wall (:class:`~cavein.coupling.flow.wall_drain.WallDrain`, or
         None) and the flow (m^3/s/m) from the soil through it.
     pressure_for_drag : :meth:`drag_pressure` with nothing drained.
     """
@@ -262,7 +262,7 @@ def solve_darcy(grid: CellGrid, conductivity, boundary: BoundaryHeads, *, active
     open_x, open_y : open fraction in [0, 1] of each x-normal face ``(ny, nx+1)`` and
         y-normal face ``(ny+1, nx)``, multiplying its transmissibility (cut cells).
     drain : a drained stretch of a wall (heads held on the wall itself, reached from the
-        active cells next to it; see :mod:`coupling.flow.wall_drain`).
+        active cells next to it; see :mod:`cavein.coupling.flow.wall_drain`).
     method : ``"direct"`` (SuperLU) or ``"amg"`` (pyamg smoothed aggregation + CG, to
         relative residual ``tol``).
 
@@ -470,7 +470,7 @@ def build_tunnel_flow(grid: CellGrid, tunnel: TunnelGeometry, opening_deg: tuple
     ``p = gamma_w (water_table - y)`` on the sides and bottom; the tunnel is impermeable; the
     wall is held at p = 0 over the opening's arc ``opening_deg = (start, end)`` (degrees from
     the crown, clockwise from ``start``; ``(0, 360)`` drains the whole ring), on the wall
-    itself (:func:`~coupling.flow.wall_drain.wall_drain`).
+    itself (:func:`~cavein.coupling.flow.wall_drain.wall_drain`).
 
     Cut cells: a cell is active (soil) iff its centre lies outside the tunnel circle. Faces
     the wall crosses keep only the open part of their length (``cut_faces=True``), so the

@@ -23,8 +23,8 @@ with ``theta = |PW| / |PQ|`` (the mean over its links when it has several).
 
 Examples
 --------
->>> from coupling.geometry.grid import CellGrid
->>> from coupling.geometry.tunnel import TunnelGeometry
+>>> from cavein.coupling.geometry.grid import CellGrid
+>>> from cavein.coupling.geometry.tunnel import TunnelGeometry
 >>> grid = CellGrid(x0=0.0, y0=0.0, dx=0.1, dy=0.1, nx=10, ny=10)
 >>> ring = TunnelGeometry(cx=0.5, cy=0.5, radius=0.22)
 >>> drain = wall_drain(grid, ring, (0.0, 360.0))
@@ -40,8 +40,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
-from coupling.geometry.tunnel import TunnelGeometry
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.geometry.tunnel import TunnelGeometry
 
 FOOTPRINT_SAMPLES = 32
 """Points along a link's face that tell which share of its wall piece lies in the arc."""

@@ -1,4 +1,4 @@
-"""Where the tunnel is, on the angle convention of :mod:`structural.angles` (degrees from the
+"""Where the tunnel is, on the angle convention of :mod:`cavein.structural.angles` (degrees from the
 crown, clockwise). Lengths are in metres.
 """
 from __future__ import annotations
@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from structural.angles import angle_from_crown, point_on_circle
+from cavein.structural.angles import angle_from_crown, point_on_circle
 
 
 @dataclass(frozen=True)

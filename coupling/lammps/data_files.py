@@ -5,7 +5,7 @@ import pathlib
 
 import numpy as np
 
-from coupling.output.atomic import atomic_path
+from cavein.coupling.output.atomic import atomic_path
 
 
 def sphere_style_density(disk_density: float, diameter) -> np.ndarray:

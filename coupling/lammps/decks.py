@@ -1,19 +1,19 @@
 """Find cavein's LAMMPS input decks and run one with its variables set from Python.
 
 The decks live in the repository's top-level ``lammps_inputs/``; an installed cavein
-carries a copy inside the package (``coupling/lammps_inputs``), put there by CMake.
+carries a copy inside the package (``cavein/coupling/lammps_inputs``), put there by CMake.
 """
 from __future__ import annotations
 
 import pathlib
 from collections.abc import Mapping
 
-import coupling
+import cavein.coupling
 
 
 def deck_folder() -> pathlib.Path:
     """The folder holding the decks (installed copy first, then the source tree)."""
-    for folder in coupling.__path__:
+    for folder in cavein.coupling.__path__:
         candidate = pathlib.Path(folder) / "lammps_inputs"
         if candidate.is_dir():
             return candidate.resolve()

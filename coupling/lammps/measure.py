@@ -5,8 +5,8 @@ import numpy as np
 from lammps import LMP_STYLE_ATOM, LMP_TYPE_ARRAY
 from mpi4py import MPI
 
-from coupling.config.strata import StrataConfig
-from coupling.lammps.plugin import DarcyDragFix
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.lammps.plugin import DarcyDragFix
 
 PROBE = "porosity_probe"
 

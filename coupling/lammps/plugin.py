@@ -15,8 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-import coupling
-from coupling.geometry.grid import CellGrid
+import cavein.coupling
+from cavein.coupling.geometry.grid import CellGrid
 
 PLUGIN_FILE = "caveinplugin.so"
 
@@ -44,12 +44,12 @@ def plugin_path() -> pathlib.Path:
             raise FileNotFoundError(f"CAVEIN_PLUGIN={override} is not a file")
         return path
     # Editable installs give the package two folders: look in each.
-    for folder in coupling.__path__:
+    for folder in cavein.coupling.__path__:
         candidate = pathlib.Path(folder) / "_plugin" / PLUGIN_FILE
         if candidate.is_file():
             return candidate.resolve()
     raise FileNotFoundError(
-        f"{PLUGIN_FILE} is not installed in {list(coupling.__path__)}: "
+        f"{PLUGIN_FILE} is not installed in {list(cavein.coupling.__path__)}: "
         "reinstall cavein with 'python3 -m pip install .', which compiles it")
 
 

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import lammps
 import numpy as np
 
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.lammps.plugin import load_plugin
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from structural.angles import SECTOR_ANGLES, SECTOR_DEG
+from cavein.structural.angles import SECTOR_ANGLES, SECTOR_DEG
 
 POINTS = 7
 """Sample points per sector, spread evenly over its 30 deg."""
@@ -39,7 +39,7 @@ def bilinear(grid, values: np.ndarray, x, y) -> np.ndarray:
     """Cell-centred ``values`` (shape ``grid.shape``) interpolated bilinearly at ``(x, y)``;
     points beyond the outermost centres take the nearest edge value.
 
-    >>> from coupling.geometry.grid import CellGrid
+    >>> from cavein.coupling.geometry.grid import CellGrid
     >>> grid = CellGrid(0.0, 0.0, 1.0, 1.0, 3, 2)
     >>> field = np.array([[0.0, 1.0, 2.0], [10.0, 11.0, 12.0]])   # 10 y + x at the centres
     >>> float(bilinear(grid, field, 1.25, 1.0))

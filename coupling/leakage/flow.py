@@ -18,11 +18,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.run import RunConfig
-from coupling.flow.cells import area_porosity, open_fraction
-from coupling.flow.darcy import FlowField, build_tunnel_flow, solve_darcy
-from coupling.flow.permeability import SOILS, KozenyCarman, porosity_3d_from_area
-from coupling.geometry.grid import CellGrid
+from cavein.coupling.config.run import RunConfig
+from cavein.coupling.flow.cells import area_porosity, open_fraction
+from cavein.coupling.flow.darcy import FlowField, build_tunnel_flow, solve_darcy
+from cavein.coupling.flow.permeability import SOILS, KozenyCarman, porosity_3d_from_area
+from cavein.coupling.geometry.grid import CellGrid
 
 
 @dataclass(frozen=True)
@@ -96,7 +96,7 @@ def cell_fields(setup: FlowSetup, solid: np.ndarray) -> tuple[np.ndarray, np.nda
 LOOSEST_SEEPAGE_POROSITY = 0.9
 """Area porosity above which the ``total`` drag law stops growing: a cell under 10 % solid
 holds a few loose disks in moving water, where Darcy's law no longer describes the flow (the
-same bound as Kozeny-Carman's upper porosity, :data:`coupling.flow.permeability.DEFAULT_N_MAX`)."""
+same bound as Kozeny-Carman's upper porosity, :data:`cavein.coupling.flow.permeability.DEFAULT_N_MAX`)."""
 
 
 def seepage_factor(setup: FlowSetup, porosity: np.ndarray, law: str) -> np.ndarray | None:

@@ -49,9 +49,9 @@ import numpy as np
 from scipy.ndimage import uniform_filter1d
 from scipy.signal import find_peaks, peak_prominences
 
-from coupling.config.moments import MomentSettings, is_number
-from structural.angles import SECTORS, SECTOR_DEG
-from structural.tomlio import toml_name
+from cavein.coupling.config.moments import MomentSettings, is_number
+from cavein.structural.angles import SECTORS, SECTOR_DEG
+from cavein.structural.tomlio import toml_name
 
 log = logging.getLogger(__name__)
 

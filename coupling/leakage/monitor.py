@@ -24,8 +24,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.strata import StrataConfig
-from coupling.output.atomic import atomic_path
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.output.atomic import atomic_path
 
 LAYER_HEIGHTS = (0.0, 0.1, 0.2, 0.3, 0.4)
 """Heights (m) above the crown of the paper's monitoring layers."""
@@ -70,7 +70,7 @@ def _allgather(comm, array):
 def pick_layers(disks: tuple[np.ndarray, np.ndarray], config: StrataConfig, comm=None,
                 heights=LAYER_HEIGHTS) -> MonitoringLayers:
     """Choose the tracked disks from this rank's ``disks``, ``(ids, xy)`` with ``xy`` in m
-    (an engine's :meth:`~coupling.engines.Engine.local_disks`; a collective call under MPI)."""
+    (an engine's :meth:`~cavein.coupling.engines.Engine.local_disks`; a collective call under MPI)."""
     ring, d_max = config.tunnel_geometry, config.particles.d_max
     crown = ring.cy + ring.radius
     ids, xy = disks

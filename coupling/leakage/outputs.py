@@ -13,7 +13,7 @@ contact network of each snapshot is also ``DIR/dumps/contacts.<interval>.data``,
 data file whose bonds are the contacts (MDAnalysis reads it as a topology), and
 ``DIR/dumps/contacts.<step>.dump``, a LAMMPS dump local file of the contacts with their forces
 at the step of the atoms dump of the same state (OVITO draws force chains from it;
-:mod:`coupling.output.network`).
+:mod:`cavein.coupling.output.network`).
 """
 from __future__ import annotations
 
@@ -25,14 +25,14 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
-from coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv,
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.output import (Column, ContactNetwork, SnapshotWriter, TimeSeriesWriter, export_csv,
                              read_time_series, write_pvd, write_vtk_cells)
-from coupling.output.series import Axis
-from coupling.output.manifest import note
-from coupling.output.network import write_contacts_dump, write_network_data
-from coupling.output.record import software_versions
-from structural.angles import SECTOR_ANGLES, SECTORS
+from cavein.coupling.output.series import Axis
+from cavein.coupling.output.manifest import note
+from cavein.coupling.output.network import write_contacts_dump, write_network_data
+from cavein.coupling.output.record import software_versions
+from cavein.structural.angles import SECTOR_ANGLES, SECTORS
 
 #: The named second axes of the series' vector columns (netCDF dimensions).
 SECTOR_AXIS, LAYER_AXIS = "sector_angle_deg", "layer_height_m"
@@ -96,7 +96,7 @@ class RunOutputs:
         """Create the outputs, or reopen them to resume after ``resume_rows`` series rows and
         ``resume_interval`` intervals (snapshots of later intervals are dropped).
 
-        ``bed`` (a :class:`coupling.strata.bed.Bed`) puts what was measured of the bed at rest
+        ``bed`` (a :class:`cavein.coupling.strata.bed.Bed`) puts what was measured of the bed at rest
         into the metadata as ``bed``: its key, porosity, surface (m) and sector loads (kPa).
         """
         folder = pathlib.Path(folder)

@@ -6,7 +6,7 @@ Every coupling interval (the paper's 0.01 s, the fluid field held fixed within i
 2. porosity of each cell's soil part -> 3D porosity -> Kozeny-Carman conductivity;
 3. rank 0 solves the Darcy flow (the opening's cells at p = 0 once it is open) and the
    pore pressure is broadcast and handed to ``fix darcy/drag`` on every rank;
-4. the DEM engine (``config.engine``: LAMMPS or LIGGGHTS, :mod:`coupling.engines`)
+4. the DEM engine (``config.engine``: LAMMPS or LIGGGHTS, :mod:`cavein.coupling.engines`)
    advances the disks by one interval;
 5. disks that passed the opening into the tunnel are deleted and counted (the inrush);
    wall loads, monitoring layers, bonds and porosity are recorded, every row flushed.
@@ -25,19 +25,19 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from tqdm.auto import tqdm
 
-from coupling.config.run import CouplingSettings, RunConfig
-from coupling.engines import open_engine
-from coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
-from coupling.leakage.flow import cell_fields, flow_setup, seepage_factor, solve_flow
-from coupling.leakage.monitor import layer_settlement, load_layers, pick_layers, save_layers
-from coupling.leakage.outputs import RunOutputs
-from coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_once
-from coupling.output.atomic import commit_file, restart_failed, write_json_atomic
-from coupling.output.damaged import DamagedFile
-from coupling.output.manifest import begin as begin_manifest
-from coupling.strata.bed import build_bed
-from coupling.strata.sectors import sector_loads
-from structural.tomlio import toml_name
+from cavein.coupling.config.run import CouplingSettings, RunConfig
+from cavein.coupling.engines import open_engine
+from cavein.coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
+from cavein.coupling.leakage.flow import cell_fields, flow_setup, seepage_factor, solve_flow
+from cavein.coupling.leakage.monitor import layer_settlement, load_layers, pick_layers, save_layers
+from cavein.coupling.leakage.outputs import RunOutputs
+from cavein.coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_once
+from cavein.coupling.output.atomic import commit_file, restart_failed, write_json_atomic
+from cavein.coupling.output.damaged import DamagedFile
+from cavein.coupling.output.manifest import begin as begin_manifest
+from cavein.coupling.strata.bed import build_bed
+from cavein.coupling.strata.sectors import sector_loads
+from cavein.structural.tomlio import toml_name
 
 STATE = "checkpoint.json"
 
@@ -137,7 +137,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     # A run killed before its first checkpoint (in the bed build, which a scheduler's sitting
     # may not outlast, or in its first intervals) resumes from the leak's start, on the bed
     # from where its build stopped: the cache keeps each finished stage and the level bed's
-    # settling checkpoints (coupling.strata.bed).
+    # settling checkpoints (cavein.coupling.strata.bed).
     resume = resume and (out / STATE).exists()
     # The checkpoint is read before anything is built or written: a damaged one is refused at once.
     saved = read_checkpoint(out) if resume else None
@@ -166,7 +166,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
     engine = open_engine(config.engine, config=config, setup=setup, bed=bed, out=out, start_file=start_file,
                          resume=resume, opened=state.opened, comm=comm, **(engine_options or {}))
     outputs = None
-    # From here SIGTERM and SIGINT stop the run cleanly (coupling.leakage.signals).
+    # From here SIGTERM and SIGINT stop the run cleanly (cavein.coupling.leakage.signals).
     signals = StopSignals(comm, announce=rank == 0).install()
     try:
         # The layers are picked once, on the bed at rest; a resumed run goes on measuring
@@ -274,7 +274,7 @@ def hydrostatic_pressure(config: RunConfig, setup) -> np.ndarray:
 def _extrados(config: RunConfig, setup, state: CouplingState, solid: np.ndarray,
               pressure: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Pore pressure on the extrados (kPa) and bedding factor of each sector: what the ring
-    takes from the strata besides the contact loads (:mod:`coupling.leakage.extrados`). The
+    takes from the strata besides the contact loads (:mod:`cavein.coupling.leakage.extrados`). The
     bedding compares the soil behind each sector, two largest disks deep, with the bed's at
     rest (the first row's)."""
     tunnel = config.strata.tunnel_geometry

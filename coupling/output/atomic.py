@@ -19,7 +19,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from coupling.output.manifest import note
+from cavein.coupling.output.manifest import note
 
 # Names become HDF5 dataset names, CSV headers and VTK array names; the legacy VTK format
 # splits its keyword lines on whitespace, so names are kept to identifier characters.

@@ -1,11 +1,11 @@
 """The run folder's own files: ``DIR/cavein-files.txt``, one path (relative to DIR) a line.
 
 Every file cavein writes into a run folder is added to the list as it is written (by
-:func:`note`, called from the writers: :func:`coupling.output.atomic.atomic_path`, the
+:func:`note`, called from the writers: :func:`cavein.coupling.output.atomic.atomic_path`, the
 figures, the animation, the ring's outputs, LAMMPS's atom dumps), so that ``--force``
 deletes exactly those and keeps whatever else a user put in the folder or its
-sub-folders (:func:`coupling.output.rundir.clear_outputs`). The list is begun by the run
-folder (:class:`coupling.output.rundir.RunFolder`); a file written where no list was begun
+sub-folders (:func:`cavein.coupling.output.rundir.clear_outputs`). The list is begun by the run
+folder (:class:`cavein.coupling.output.rundir.RunFolder`); a file written where no list was begun
 (a folder that is not a run folder) is noted nowhere.
 """
 from __future__ import annotations

@@ -24,7 +24,7 @@ pairs the frames in order.
 Examples
 --------
 >>> import tempfile, pathlib
->>> from coupling.output.snapshots import ContactNetwork
+>>> from cavein.coupling.output.snapshots import ContactNetwork
 >>> net = ContactNetwork(i=[1, 2], j=[2, 3], fn=[5.0, 1.5], fs=[0.0, 0.2], bonded=[True, False],
 ...                      xi=[0.0, 0.01], yi=[0.0, 0.0], xj=[0.01, 0.02], yj=[0.0, 0.0])
 >>> path = write_network_data(pathlib.Path(tempfile.mkdtemp()) / "c.data", net, (0.0, 0.1, 0.0, 0.1))
@@ -38,8 +38,8 @@ import pathlib
 
 import numpy as np
 
-from coupling.output.atomic import atomic_path
-from coupling.output.snapshots import ContactNetwork
+from cavein.coupling.output.atomic import atomic_path
+from cavein.coupling.output.snapshots import ContactNetwork
 
 
 #: The columns of a contacts dump local file.
@@ -58,7 +58,7 @@ def write_contacts_dump(path: pathlib.Path, network: ContactNetwork, box: tuple[
     Examples
     --------
     >>> import tempfile, pathlib
-    >>> from coupling.output.snapshots import ContactNetwork
+    >>> from cavein.coupling.output.snapshots import ContactNetwork
     >>> net = ContactNetwork(i=[1, 2], j=[2, 3], fn=[5.0, 1.5], fs=[0.0, 0.2], bonded=[True, False],
     ...                      xi=[0.0, 0.01], yi=[0.0, 0.0], xj=[0.01, 0.02], yj=[0.0, 0.0])
     >>> path = write_contacts_dump(pathlib.Path(tempfile.mkdtemp()) / "c.dump", net, (0.0, 0.1, 0.0, 0.1), 4343)

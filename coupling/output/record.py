@@ -8,7 +8,7 @@ analysis without the original file::
     config        the config as parsed (JSON), ring.config_file read in: what
                   ``cavein report DIR`` runs from
     resolved      every [strata.*] and [coupling] key with its value in the key's unit,
-                  defaults filled in (what ``--resume`` compares: coupling.config.physics)
+                  defaults filled in (what ``--resume`` compares: cavein.coupling.config.physics)
     sessions      one entry per start or resume: command line, working folder, host, pid,
                   MPI ranks, versions (Python, cavein, LAMMPS, numpy, scipy, ...), git
                   commit of the source tree, the plugin's path and sha256, start and end
@@ -29,7 +29,7 @@ import subprocess
 import sys
 from typing import Any
 
-from coupling.output.atomic import atomic_path, write_json_atomic
+from cavein.coupling.output.atomic import atomic_path, write_json_atomic
 
 RUN_JSON = "run.json"
 CONFIG_COPY = "config.toml"
@@ -113,7 +113,7 @@ def start_session(folder: pathlib.Path, *, config_file: pathlib.Path | None, doc
         with atomic_path(folder / CONFIG_COPY) as partial:
             partial.write_bytes(pathlib.Path(config_file).read_bytes())
     record = (read_record(folder) if resume else None) or {"format": FORMAT, "format_version": 1, "sessions": []}
-    # A resume starts only if its physics keys match the record's (coupling.config.physics),
+    # A resume starts only if its physics keys match the record's (cavein.coupling.config.physics),
     # so the latest values are the run's, with the latest length and cadence.
     record.update(config_file=None if config_file is None else str(pathlib.Path(config_file).resolve()),
                   config=document, resolved=resolved)

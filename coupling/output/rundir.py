@@ -5,32 +5,32 @@ file work and the other ranks raise the same error as rank 0, so a refused run e
 on every rank. In order:
 
 1. ``DIR`` must be a folder (it is made if missing) that cavein can write;
-2. the lock (:mod:`coupling.output.lock`): a folder in use by a live run is refused;
+2. the lock (:mod:`cavein.coupling.output.lock`): a folder in use by a live run is refused;
 3. a folder that holds another run (``run.json``, ``series.h5`` or ``checkpoint.json``)
    is refused unless ``--resume`` continues it or ``--force`` first deletes its outputs
    (:data:`RUN_OUTPUTS`; the cache of beds, ``DIR/beds``, is kept: it is keyed by the bed's
    settings);
 4. ``--resume`` compares the physics keys with the record and refuses a change, naming
-   the keys (:mod:`coupling.config.physics`);
-5. ``config.toml`` and the session in ``run.json`` are written (:mod:`coupling.output.record`).
+   the keys (:mod:`cavein.coupling.config.physics`);
+5. ``config.toml`` and the session in ``run.json`` are written (:mod:`cavein.coupling.output.record`).
 """
 from __future__ import annotations
 
 import pathlib
 import shutil
 
-from coupling.config.physics import FREE_KEYS, changed_physics, run_keys
-from coupling.config.run import RunConfig
-from coupling.output.lock import RunLock
-from coupling.output.manifest import begin, written
-from coupling.output.record import end_session, json_document, read_record, start_session
+from cavein.coupling.config.physics import FREE_KEYS, changed_physics, run_keys
+from cavein.coupling.config.run import RunConfig
+from cavein.coupling.output.lock import RunLock
+from cavein.coupling.output.manifest import begin, written
+from cavein.coupling.output.record import end_session, json_document, read_record, start_session
 
 #: What a run writes at the top of its folder, deleted by ``--force`` (names and glob
 #: patterns); inside :data:`RUN_SUBFOLDERS` only the files the run's list names.
 RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.h5.damaged", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
                ".checkpoint.*", "summary.json", "report.md", "log*.lammps", "run.json", "config.toml", "case.json")
 #: The sub-folders a run writes into: ``--force`` deletes the files of them that the run's
-#: list (:mod:`coupling.output.manifest`) names, and a sub-folder left empty.
+#: list (:mod:`cavein.coupling.output.manifest`) names, and a sub-folder left empty.
 RUN_SUBFOLDERS = ("snapshots", "dumps", "vtk", "ring", "figures")
 #: Any of these means the folder holds a run.
 RUN_MARKERS = ("run.json", "series.h5", "checkpoint.json")

@@ -42,9 +42,9 @@ from typing import Any, Iterable, Mapping
 import h5py
 import numpy as np
 
-from coupling.output.atomic import (DiskFull, atomic_path, check_name, decode_attr, disk_full_names, encode_metadata,
+from cavein.coupling.output.atomic import (DiskFull, atomic_path, check_name, decode_attr, disk_full_names, encode_metadata,
                                     free_bytes)
-from coupling.output.damaged import DamagedFile, check_hdf5, superblock_end
+from cavein.coupling.output.damaged import DamagedFile, check_hdf5, superblock_end
 
 FORMAT = "cavein time series"
 FORMAT_VERSION = 1

@@ -24,8 +24,8 @@ from typing import Any, Mapping
 import h5py
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
-from coupling.output.atomic import atomic_path, check_name, decode_attr, encode_metadata
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.output.atomic import atomic_path, check_name, decode_attr, encode_metadata
 
 FORMAT = "cavein snapshot"
 FORMAT_VERSION = 1

@@ -23,8 +23,8 @@ from xml.sax.saxutils import quoteattr
 
 import numpy as np
 
-from coupling.geometry.grid import CellGrid
-from coupling.output.atomic import atomic_path, check_name
+from cavein.coupling.geometry.grid import CellGrid
+from cavein.coupling.output.atomic import atomic_path, check_name
 
 
 def _cell_arrays(grid: CellGrid, fields: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -11,9 +11,9 @@ import pathlib
 import numpy as np
 from matplotlib.animation import PillowWriter
 
-from coupling.report.run_data import RunData, read_dump
-from coupling.report.strata import band_of, draw_disks
-from coupling.report.style import draw_tunnel, strata_axes, subplots
+from cavein.coupling.report.run_data import RunData, read_dump
+from cavein.coupling.report.strata import band_of, draw_disks
+from cavein.coupling.report.style import draw_tunnel, strata_axes, subplots
 
 
 def frame_picks(count: int, max_frames: int) -> np.ndarray:

@@ -1,7 +1,7 @@
 """The bed at rest, before the opening: the 12 sector loads against the geostatic pressure.
 
 The loads are the bed's own (``bed.json``, carried into the run's series metadata as
-``bed``); the reference is :func:`coupling.strata.geostatic.geostatic_pressure_kpa` for the
+``bed``); the reference is :func:`cavein.coupling.strata.geostatic.geostatic_pressure_kpa` for the
 bed's measured porosity and surface, with K0 = 1 - sin(phi) of the soil's calibrated
 friction angle (``[report] friction_angle_deg``). Numbered 6 after the paper's Fig. 6, the
 12 monitoring points these loads are taken on.
@@ -11,10 +11,10 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from coupling.report.run_data import RunData
-from coupling.report.style import Drawing
-from coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
-from structural.angles import SECTOR_ANGLES
+from cavein.coupling.report.run_data import RunData
+from cavein.coupling.report.style import Drawing
+from cavein.coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
+from cavein.structural.angles import SECTOR_ANGLES
 
 TOLERANCE = 0.35
 """The band drawn around the geostatic curve: the at-rest test's 35 %."""

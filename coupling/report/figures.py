@@ -10,15 +10,15 @@ from __future__ import annotations
 import logging
 import pathlib
 
-from coupling.leakage.moments import KeyMoment
-from coupling.report.at_rest import at_rest_figure
-from coupling.report.loads import history_figure, polar_figure
-from coupling.report.monitoring import monitoring_figure
-from coupling.report.ring import analysed, collapse_figure, deformed_figure, forces_figure
-from coupling.report.run_data import RunData
-from coupling.report.strata import chains_figure, porosity_figure, strata_figure
-from coupling.report.style import Figure, save
-from structural.config import RingConfig
+from cavein.coupling.leakage.moments import KeyMoment
+from cavein.coupling.report.at_rest import at_rest_figure
+from cavein.coupling.report.loads import history_figure, polar_figure
+from cavein.coupling.report.monitoring import monitoring_figure
+from cavein.coupling.report.ring import analysed, collapse_figure, deformed_figure, forces_figure
+from cavein.coupling.report.run_data import RunData
+from cavein.coupling.report.strata import chains_figure, porosity_figure, strata_figure
+from cavein.coupling.report.style import Figure, save
+from cavein.structural.config import RingConfig
 
 log = logging.getLogger(__name__)
 
@@ -28,8 +28,8 @@ def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_confi
     """Draw figures 6 and 8-16 of the run in ``run_dir`` into ``out_dir``; returns them by number.
 
     ``moments``: the key moments (at least one, rows of the run's series); ``ring``: a
-    :class:`structural.results.RingResult` over those moments, or None to skip figures
-    14-16; ``ring_config``: the ring's :class:`structural.config.RingConfig` (its radius and
+    :class:`cavein.structural.results.RingResult` over those moments, or None to skip figures
+    14-16; ``ring_config``: the ring's :class:`cavein.structural.config.RingConfig` (its radius and
     joints; None: the default ring); ``friction_angle_deg``: the soil's, for K0 of Fig. 6
     (``[report] friction_angle_deg``).
     """
@@ -52,8 +52,8 @@ def make_figures(run_dir, moments: list[KeyMoment], ring, out_dir, *, ring_confi
 def ring_figures(ring, ring_config, out_dir) -> list[Figure]:
     """Draw figures 14-16 of a ring result into ``out_dir`` (what ``cavein ring`` draws too).
 
-    ``ring``: a :class:`structural.results.RingResult` with at least one analysed moment;
-    ``ring_config``: its :class:`structural.config.RingConfig` (None: the default ring).
+    ``ring``: a :class:`cavein.structural.results.RingResult` with at least one analysed moment;
+    ``ring_config``: its :class:`cavein.structural.config.RingConfig` (None: the default ring).
     """
     if not analysed(ring):
         raise ValueError("figures 14-16: the ring result has no analysed moment")

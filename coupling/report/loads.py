@@ -1,7 +1,7 @@
 """Earth pressure on the tunnel: the sector load histories (Fig. 12) and the 12-sector
 distributions at the key moments (Fig. 13), both straight from the series rows (kPa).
 The top panel also shows the crown load the key moments are found in (the mean of its three
-sectors, :func:`coupling.leakage.moments.crown_pressure_kpa`).
+sectors, :func:`cavein.coupling.leakage.moments.crown_pressure_kpa`).
 
 Sector groups follow the paper's Fig. 12: top 330/0/30, waist 60/90/120 (the side away from
 the opening) and 240/270/300 (the opening's side), bottom 150/180/210 degrees.
@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import numpy as np
 
-from coupling.leakage.moments import crown_pressure_kpa
-from coupling.report.run_data import RunData
-from coupling.report.style import Drawing, moment_colors, moment_label, subplots
-from structural.angles import SECTOR_ANGLES, SECTOR_DEG
+from cavein.coupling.leakage.moments import crown_pressure_kpa
+from cavein.coupling.report.run_data import RunData
+from cavein.coupling.report.style import Drawing, moment_colors, moment_label, subplots
+from cavein.structural.angles import SECTOR_ANGLES, SECTOR_DEG
 
 GROUPS = (("top", (330, 0, 30)), ("waist, away from the opening", (60, 90, 120)),
           ("waist, opening side", (240, 270, 300)), ("bottom", (150, 180, 210)))

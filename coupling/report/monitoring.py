@@ -1,6 +1,6 @@
 """Fig. 11: vertical displacement along x of the monitoring layers above the crown.
 
-A layer is picked as :func:`coupling.leakage.monitor.pick_layers` picks it (disks within half a
+A layer is picked as :func:`cavein.coupling.leakage.monitor.pick_layers` picks it (disks within half a
 largest diameter of ``crown + max(h, d_max)``), but across the whole box width rather than
 only over the tunnel, so the settlement trough shows its width; the band over the tunnel
 that the series' ``layer_settlement_m`` averages is shaded. Positions are those of the dump
@@ -13,8 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.report.run_data import DiskFrame, RunData
-from coupling.report.style import MM, Drawing, moment_colors, moment_label, subplots
+from cavein.coupling.report.run_data import DiskFrame, RunData
+from cavein.coupling.report.style import MM, Drawing, moment_colors, moment_label, subplots
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,10 @@
 """``report.md`` of a study: a markdown page with the figures and the numbers of
-``summary.json`` (:mod:`coupling.study.summary`), next to the paper's."""
+``summary.json`` (:mod:`cavein.coupling.study.summary`), next to the paper's."""
 from __future__ import annotations
 
 import pathlib
 
-from coupling.output.atomic import atomic_path
+from cavein.coupling.output.atomic import atomic_path
 
 
 def _moment_table(summary: dict) -> list[str]:

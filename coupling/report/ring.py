@@ -1,7 +1,7 @@
 """The ring under the key-moment loads: internal forces (Fig. 14), the collapse curve
 (Fig. 15) and the deformed ring with its hinges (Fig. 16).
 
-Read from a :class:`structural.results.RingResult` whose moments are the key moments in
+Read from a :class:`cavein.structural.results.RingResult` whose moments are the key moments in
 order; moments the ring did not reach (after a collapse) are left out. Units as the result
 gives them: model scale, N m and N for the whole ring width (moment positive with tension
 inside, axial force positive in compression), convergence in mm.
@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from coupling.report.style import Drawing, moment_colors, panel_grid, subplots
+from cavein.coupling.report.style import Drawing, moment_colors, panel_grid, subplots
 
 DEFORMED_SHARE = 0.2  # the largest displacement is drawn as this share of the radius
 

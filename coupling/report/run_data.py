@@ -1,6 +1,6 @@
 """What the report reads from a leakage run's folder, and which record is nearest a moment.
 
-The folder is the one :mod:`coupling.leakage.outputs` describes: ``series.h5`` (one row per
+The folder is the one :mod:`cavein.coupling.leakage.outputs` describes: ``series.h5`` (one row per
 coupling interval, the run's config in its metadata), ``snapshots/snapshot_NNNNNN.h5``
 (cell fields and contact network) and ``dumps/atoms.<step>.dump`` (the disks, written by
 ``lammps_inputs/strata_leak.in`` at the same intervals as the snapshots). A dump holds a
@@ -19,11 +19,11 @@ from dataclasses import dataclass
 import h5py
 import numpy as np
 
-from coupling.config import strata as parts
-from coupling.config.run import CouplingSettings, RunConfig
-from coupling.config.strata import StrataConfig
-from coupling.output.series import TimeSeries, read_time_series
-from coupling.output.snapshots import Snapshot, list_snapshots, read_snapshot
+from cavein.coupling.config import strata as parts
+from cavein.coupling.config.run import CouplingSettings, RunConfig
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.output.series import TimeSeries, read_time_series
+from cavein.coupling.output.snapshots import Snapshot, list_snapshots, read_snapshot
 
 _DUMP = re.compile(r"atoms\.(\d+)\.dump\Z")
 

@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.collections import EllipseCollection, LineCollection
 
-from coupling.report.run_data import DiskFrame, RunData
-from coupling.report.style import (MM, RASTER_ABOVE, Drawing, draw_tunnel, moment_label, panel_grid,
+from cavein.coupling.report.run_data import DiskFrame, RunData
+from cavein.coupling.report.style import (MM, RASTER_ABOVE, Drawing, draw_tunnel, moment_label, panel_grid,
                                    strata_axes)
 
 BANDS = 10  # horizontal colour bands over the box height

@@ -17,9 +17,9 @@ import numpy as np
 from matplotlib import colormaps
 from matplotlib.figure import Figure as MatplotlibFigure
 
-from coupling.leakage.moments import KeyMoment
-from coupling.output.atomic import disk_full_names
-from coupling.output.manifest import note
+from cavein.coupling.leakage.moments import KeyMoment
+from cavein.coupling.output.atomic import disk_full_names
+from cavein.coupling.output.manifest import note
 
 DPI = 150
 MM = 1e3  # m -> mm for the axes

@@ -15,9 +15,9 @@ import pathlib
 
 import numpy as np
 
-from coupling.leakage.moments import crown_pressure_kpa
-from coupling.output.series import read_time_series
-from coupling.report.style import subplots
+from cavein.coupling.leakage.moments import crown_pressure_kpa
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.report.style import subplots
 
 
 def comparison_figure(out: pathlib.Path, names: list[str], stem: pathlib.Path) -> pathlib.Path:

@@ -21,7 +21,7 @@ floor servo had put on the invert (quick preset, 5 seeds: the soil's upward resu
 tunnel 108 to 144 N/m against 151 to 165 from the restart; level ground 163).
 
 How the tunnel gets into the bed (``lammps_inputs/strata_tunnel.in``, recipe 5 of
-:data:`coupling.config.strata.BED_RECIPE`). The bed is packed and settled as level ground,
+:data:`cavein.coupling.config.strata.BED_RECIPE`). The bed is packed and settled as level ground,
 without the tunnel (``strata_pack.in``). The tunnel is then cut out of it: disks wholly inside
 the wall go, and each disk the wall line crosses is replaced by the largest disk inside its
 part outside the wall (tangent to the wall on its radial line, its outer edge where it was;
@@ -54,20 +54,20 @@ from dataclasses import asdict, dataclass
 import lammps
 import numpy as np
 
-from coupling.config.strata import StrataConfig
-from coupling.config.timestep import stable_timestep
-from coupling.flow.water import GAMMA_W
-from coupling.lammps.contacts import bond_counts
-from coupling.lammps.data_files import write_disk_data
-from coupling.lammps.decks import run_deck
-from coupling.lammps.measure import bed_porosity, bed_surface, bed_weight, wall_reaction
-from coupling.lammps.plugin import DarcyDragFix, load_plugin
-from coupling.lammps.wall import wall_contacts
-from coupling.output.atomic import write_json_atomic
-from coupling.strata.floor_servo import raise_floor, upward_resultant
-from coupling.strata.geostatic import GRAVITY
-from coupling.strata.packing import loose_cloud
-from coupling.strata.sectors import sector_loads
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.config.timestep import stable_timestep
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.lammps.contacts import bond_counts
+from cavein.coupling.lammps.data_files import write_disk_data
+from cavein.coupling.lammps.decks import run_deck
+from cavein.coupling.lammps.measure import bed_porosity, bed_surface, bed_weight, wall_reaction
+from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
+from cavein.coupling.lammps.wall import wall_contacts
+from cavein.coupling.output.atomic import write_json_atomic
+from cavein.coupling.strata.floor_servo import raise_floor, upward_resultant
+from cavein.coupling.strata.geostatic import GRAVITY
+from cavein.coupling.strata.packing import loose_cloud
+from cavein.coupling.strata.sectors import sector_loads
 
 EXPAND_TIME = 0.02      # s: radius growth from the loose cloud to full size
 RELAX_TIME = 0.01       # s: frictionless relaxation in the closed box
@@ -84,7 +84,7 @@ class Bed:
     """A consolidated bed on disk and what was measured of it (SI units; forces per metre).
 
     ``floor`` is the height of the box floor (m), raised when the tunnel went in
-    (:mod:`coupling.strata.floor_servo`); every stage on this bed puts its floor there.
+    (:mod:`cavein.coupling.strata.floor_servo`); every stage on this bed puts its floor there.
     ``replaced_weight`` is the buoyant weight of the solid the tunnel replaced and
     ``tunnel_uplift`` the soil's upward resultant on the tunnel at rest (N/m): equal in level
     ground.
@@ -364,7 +364,7 @@ def still_consolidating(config: StrataConfig, level: dict) -> str:
 
 def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, folder: pathlib.Path,
                 comm=None) -> dict:
-    """Stage 1b (``strata_tunnel.in``, :mod:`coupling.strata.floor_servo`,
+    """Stage 1b (``strata_tunnel.in``, :mod:`cavein.coupling.strata.floor_servo`,
     ``strata_tunnel_rest.in``): cut the tunnel out of the level bed, raise the floor until the
     tunnel carries the soil it replaced, let the bed rest; ``pack.json`` records it."""
     rank = 0 if comm is None else comm.rank

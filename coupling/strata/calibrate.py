@@ -32,10 +32,10 @@ from multiprocessing import get_context
 import lammps
 import numpy as np
 
-from coupling.config.strata import StrataConfig
-from coupling.config.timestep import stable_timestep
-from coupling.lammps.decks import run_deck
-from coupling.lammps.plugin import load_plugin
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.config.timestep import stable_timestep
+from cavein.coupling.lammps.decks import run_deck
+from cavein.coupling.lammps.plugin import load_plugin
 
 MAX_INERTIAL_NUMBER = 1e-3
 """Above it a granular flow is no longer quasi-static (GDR MiDi 2004): inertia adds strength."""

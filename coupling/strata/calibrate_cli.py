@@ -20,10 +20,10 @@ import os
 import pathlib
 import sys
 
-from coupling.config.strata import strata_from_toml
-from coupling.output.atomic import atomic_path
-from coupling.strata.calibrate import DEFAULT_STRESSES, BiaxialSettings, Calibration, calibrate
-from structural.tomlio import read_toml_file
+from cavein.coupling.config.strata import strata_from_toml
+from cavein.coupling.output.atomic import atomic_path
+from cavein.coupling.strata.calibrate import DEFAULT_STRESSES, BiaxialSettings, Calibration, calibrate
+from cavein.structural.tomlio import read_toml_file
 
 
 def read_strata(path: pathlib.Path):

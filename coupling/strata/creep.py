@@ -1,13 +1,13 @@
 """Is a bed still consolidating? Compare two restarts of the same disks.
 
-The level bed's settling (:mod:`coupling.strata.bed`) writes ``level.checkpoint.a`` and
+The level bed's settling (:mod:`cavein.coupling.strata.bed`) writes ``level.checkpoint.a`` and
 ``.b`` in turn; any two restarts of the same disks do. :func:`creep_report` says how far the
 disks moved between them: the mean settlement of each band of height, and the rms speed of
 the smaller and the larger half of the disks. A bed at rest moves by a fraction of a
 micrometre; a consolidating one settles more the higher it lies. Units: m, s (printed in
 um and m/s).
 
-    python -m coupling.strata.creep CACHE/level-KEY/level.checkpoint.a CACHE/level-KEY/level.checkpoint.b
+    python -m cavein.coupling.strata.creep CACHE/level-KEY/level.checkpoint.a CACHE/level-KEY/level.checkpoint.b
 
 Examples
 --------
@@ -29,7 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.lammps.restart import read_restart_disks
+from cavein.coupling.lammps.restart import read_restart_disks
 
 
 @dataclass(frozen=True)

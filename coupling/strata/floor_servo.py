@@ -33,8 +33,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.strata import StrataConfig
-from coupling.lammps.wall import wall_contacts
+from cavein.coupling.config.strata import StrataConfig
+from cavein.coupling.lammps.wall import wall_contacts
 
 MAX_RATE = 2e-3        # m/s: how fast the floor moves between two rests
 FIRST_STEP = 0.004     # x d_min: a rise while no secant is known (or the last one fell)

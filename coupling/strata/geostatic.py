@@ -15,9 +15,9 @@ import math
 
 import numpy as np
 
-from coupling.flow.water import GAMMA_W
-from coupling.geometry.tunnel import TunnelGeometry
-from structural.angles import SECTOR_ANGLES
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.geometry.tunnel import TunnelGeometry
+from cavein.structural.angles import SECTOR_ANGLES
 
 GRAVITY = 9.81
 """m/s^2, as the strata decks' ``fix gravity``."""

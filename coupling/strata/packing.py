@@ -5,7 +5,7 @@ that their full-size area leaves exactly the target porosity in the whole box; t
 placed at a fraction ``scale`` of their size, where random placement without overlap is
 easy, and LAMMPS grows them back to full size in the closed box
 (``lammps_inputs/strata_pack.in``). The cloud fills the tunnel too: the bed is consolidated as
-level ground and the tunnel is put into it afterwards (:mod:`coupling.strata.bed`).
+level ground and the tunnel is put into it afterwards (:mod:`cavein.coupling.strata.bed`).
 """
 from __future__ import annotations
 
@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.strata import StrataConfig
+from cavein.coupling.config.strata import StrataConfig
 
 INITIAL_AREA_FRACTION = 0.3
 """Solid fraction of the shrunken cloud: random placement stays quick well below jamming."""
@@ -54,7 +54,7 @@ def loose_cloud(config: StrataConfig, max_tries: int = 200) -> LooseCloud:
 
     Examples
     --------
-    >>> from coupling.config.strata import Domain, Particles, StrataConfig, Tunnel
+    >>> from cavein.coupling.config.strata import Domain, Particles, StrataConfig, Tunnel
     >>> config = StrataConfig(domain=Domain(0.2, 0.15), tunnel=Tunnel(0.04, 0.06),
     ...                       particles=Particles(d_min=0.002, d_max=0.004, allow_small_res=True))
     >>> cloud = loose_cloud(config)

@@ -1,6 +1,6 @@
 """Earth pressure on the tunnel: wall contact forces summed over the 12 sectors of 30 degrees
-of :mod:`structural.angles` (sector ``k`` centred at ``30 k`` degrees from the crown, clockwise,
-spanning ``[30 k - 15, 30 k + 15)``); the contacts come from :mod:`coupling.lammps.wall`. Forces are per metre of tunnel (the disks have unit thickness);
+of :mod:`cavein.structural.angles` (sector ``k`` centred at ``30 k`` degrees from the crown, clockwise,
+spanning ``[30 k - 15, 30 k + 15)``); the contacts come from :mod:`cavein.coupling.lammps.wall`. Forces are per metre of tunnel (the disks have unit thickness);
 the pressure of a sector is its summed normal force over its arc length ``R pi / 6``.
 Signs: the normal load is positive when the soil presses on the tunnel; the shear load is
 positive when the soil drags the wall clockwise.
@@ -11,8 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.geometry.tunnel import TunnelGeometry
-from structural.angles import SECTORS, SECTOR_DEG
+from cavein.coupling.geometry.tunnel import TunnelGeometry
+from cavein.structural.angles import SECTORS, SECTOR_DEG
 
 # Contact points closer to the centre than (1 - RING_TOLERANCE) R are not on the lining.
 RING_TOLERANCE = 1e-6

@@ -6,7 +6,7 @@ Two records, from the files of a run directory:
   rest (the series' row 0, reached statically), then every sample ``fix sector/loads``
   took inside the DEM run, every few steps. The ring then sees each impact as the DEM did,
   as a pulse of some tens of samples, and follows the load piecewise linearly from sample to
-  sample (:func:`structural.history.run_history`). ``decimation = k`` keeps every k-th
+  sample (:func:`cavein.structural.history.run_history`). ``decimation = k`` keeps every k-th
   sample of each interval, counted back from its end (so the sample at the interval's series
   row stays; ``k = 0``, the default, keeps that last sample only), and always, in each interval, the sample at which each sector takes its
   largest value: the interval maxima of the series are all in the decimated record, so an
@@ -37,8 +37,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.leakage.outputs import read_sector_samples
-from coupling.output.series import TimeSeries
+from cavein.coupling.leakage.outputs import read_sector_samples
+from cavein.coupling.output.series import TimeSeries
 
 SAMPLES, MEANS = "samples", "interval means"
 
@@ -77,7 +77,7 @@ def history_loads(folder: pathlib.Path, series: TimeSeries, loads: dict[str, np.
                   samples: bool = True, decimation: int = 0, stride: int = 1) -> HistoryLoads:
     """The record for the ring's history from run directory ``folder``: its samples if
     ``samples`` and it holds every interval's (see the module text), else the interval means
-    of every ``stride``-th row; ``loads`` is :func:`coupling.study.run.load_history`'s."""
+    of every ``stride``-th row; ``loads`` is :func:`cavein.coupling.study.run.load_history`'s."""
     time = np.asarray(series["time_s"], dtype=float)
     # Row 0 is the bed at rest (t = 0) when the engine measured it before the first step.
     at_rest = time[0] == 0.0

@@ -9,7 +9,7 @@ result. Units: seconds, bytes, core-hours.
 Examples
 --------
 >>> import pathlib
->>> from coupling.config.run import load_run_config
+>>> from cavein.coupling.config.run import load_run_config
 >>> root = pathlib.Path(__file__).resolve().parents[2]
 >>> plan = plan_run(load_run_config(root / "examples" / "tiny.toml"))
 >>> plan.disks > 500, plan.suggested_ranks
@@ -24,9 +24,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.run import RunConfig
-from coupling.strata import bed
-from coupling.strata.packing import diameters_for_porosity, soil_area
+from cavein.coupling.config.run import RunConfig
+from cavein.coupling.strata import bed
+from cavein.coupling.strata.packing import diameters_for_porosity, soil_area
 
 
 @dataclass(frozen=True)

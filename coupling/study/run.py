@@ -3,7 +3,7 @@
 Data flows one way: config -> strata (the coupled leakage run, every rank) -> loads (key
 moments in the sector history) -> ring (scikit-fem, rank 0) -> report (rank 0)::
 
-    DIR/series.h5, snapshots/, dumps/, vtk/   the leakage run (coupling.leakage.run)
+    DIR/series.h5, snapshots/, dumps/, vtk/   the leakage run (cavein.coupling.leakage.run)
     DIR/ring/loads.csv, ring/ring.json         the sector loads at the key moments, the ring
     DIR/ring/nodes.csv                         the ring's nodes at each analysed moment
     DIR/ring/history.json                      the ring through the whole history (optional:
@@ -23,22 +23,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.study import StudyConfig
-from coupling.leakage.moments import IMPACT, KeyMoment, crown_pressure_kpa, detect_key_moments
-from coupling.leakage.run import run_leakage
-from coupling.output.atomic import atomic_path
-from coupling.output.series import TimeSeries, read_time_series
-from coupling.report import make_animation, make_figures
-from coupling.report.page import write_report_page
-from coupling.study.history_loads import history_loads
-from coupling.study.summary import build_summary, write_summary
-from structural.angles import SECTOR_ANGLES
-from structural.history import run_history
-from structural.loads import LoadTable
-from coupling.output.manifest import note
-from structural.outputs import write_ring_outputs
-from structural.results import RingResult
-from structural.sequence import analyse
+from cavein.coupling.config.study import StudyConfig
+from cavein.coupling.leakage.moments import IMPACT, KeyMoment, crown_pressure_kpa, detect_key_moments
+from cavein.coupling.leakage.run import run_leakage
+from cavein.coupling.output.atomic import atomic_path
+from cavein.coupling.output.series import TimeSeries, read_time_series
+from cavein.coupling.report import make_animation, make_figures
+from cavein.coupling.report.page import write_report_page
+from cavein.coupling.study.history_loads import history_loads
+from cavein.coupling.study.summary import build_summary, write_summary
+from cavein.structural.angles import SECTOR_ANGLES
+from cavein.structural.history import run_history
+from cavein.structural.loads import LoadTable
+from cavein.coupling.output.manifest import note
+from cavein.structural.outputs import write_ring_outputs
+from cavein.structural.results import RingResult
+from cavein.structural.sequence import analyse
 
 END_OF_RUN = "end_of_run"
 
@@ -85,7 +85,7 @@ def moment_loads(series: TimeSeries, moments: list[KeyMoment]) -> LoadTable:
     The earth pressure is the interval mean (the paper records each segment's average
     contact force), at impact moments the interval maximum of each sector; with it the
     pore pressure on the extrados and the bedding of the sector. The strata model and the
-    ring share the sectors of :mod:`structural.angles`, so a row maps onto the ring's load
+    ring share the sectors of :mod:`cavein.structural.angles`, so a row maps onto the ring's load
     angles one to one.
     """
     history = load_history(series)

@@ -1,13 +1,13 @@
 """The soil-strength map: what each bond strength of a ``cavein sweep`` did to the strata.
 
-``python -m coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
+``python -m cavein.coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
 sweep folder ``DIR`` and writes ``DIR/strength_map.json`` and ``DIR/strength_map.md``, one row
 a case: bonds broken, inrush at 0.5, 1 and 2 s, the crown load's arch cycles and the cave's
 height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
 largest single crown sector) with each impact's duration and impulse from the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
 passed 1 mm, the 240 and 60-120 deg loads against their first interval, the ring, and the
-face number (:mod:`coupling.study.strength_numbers`). Units: s, kPa, kg/m, m, N.
+face number (:mod:`cavein.coupling.study.strength_numbers`). Units: s, kPa, kg/m, m, N.
 
 The regime of a case is read by rules stated here, not fitted:
 
@@ -28,12 +28,12 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.signal import find_peaks
 
-from coupling.leakage.moments import CROWN_SECTORS_DEG, crown_pressure_kpa
-from coupling.output.atomic import write_json_atomic
-from coupling.output.series import read_time_series
-from coupling.report.run_data import RunData
-from coupling.study.caves import cave_height, falling_between
-from coupling.study.impacts import impact_event
+from cavein.coupling.leakage.moments import CROWN_SECTORS_DEG, crown_pressure_kpa
+from cavein.coupling.output.atomic import write_json_atomic
+from cavein.coupling.output.series import read_time_series
+from cavein.coupling.report.run_data import RunData
+from cavein.coupling.study.caves import cave_height, falling_between
+from cavein.coupling.study.impacts import impact_event
 
 STANDING_WINDOW_S = 0.5
 STANDING_GROWTH = 0.05
@@ -264,8 +264,8 @@ def markdown_table(rows: list[CaseOutcome]) -> str:
 
 def case_face_number(folder: pathlib.Path) -> float | None:
     """The face number of the run in ``folder`` (None for bond strengths given as stresses)."""
-    from coupling.config.run import load_run_config
-    from coupling.study.strength_numbers import face_number, face_seepage
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.study.strength_numbers import face_number, face_seepage
 
     config = load_run_config(pathlib.Path(folder) / "config.toml")
     bonds = config.strata.bonds
@@ -285,7 +285,7 @@ def measure_sweep(out: pathlib.Path) -> list[CaseOutcome]:
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if len(argv) != 1:
-        print("usage: python -m coupling.study.strength_map SWEEP_DIR", file=sys.stderr)
+        print("usage: python -m cavein.coupling.study.strength_map SWEEP_DIR", file=sys.stderr)
         return 2
     out = pathlib.Path(argv[0])
     rows = measure_sweep(out)

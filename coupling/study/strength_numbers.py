@@ -23,11 +23,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from coupling.config.run import RunConfig
-from coupling.engines.darcy_numpy import seepage_force
-from coupling.flow.water import GAMMA_W
-from coupling.leakage.flow import cell_fields, flow_setup, solve_flow
-from coupling.flow.permeability import porosity_3d_from_area
+from cavein.coupling.config.run import RunConfig
+from cavein.coupling.engines.darcy_numpy import seepage_force
+from cavein.coupling.flow.water import GAMMA_W
+from cavein.coupling.leakage.flow import cell_fields, flow_setup, solve_flow
+from cavein.coupling.flow.permeability import porosity_3d_from_area
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,5 @@
 """``summary.json`` of a study: the numbers a tunnel engineer reads first (the page that shows
-them with the figures, ``report.md``, is :mod:`coupling.report.page`).
+them with the figures, ``report.md``, is :mod:`cavein.coupling.report.page`).
 
 Units are in the key names (s, kPa, mm, kg/m); convergence is given at model scale and at
 prototype scale (times the ring's similarity ratio, 50 in the paper). The paper's own values
@@ -18,8 +18,8 @@ from dataclasses import asdict
 
 import numpy as np
 
-from coupling.output.atomic import write_json_atomic
-from coupling.output.record import software_versions
+from cavein.coupling.output.atomic import write_json_atomic
+from cavein.coupling.output.record import software_versions
 
 FORMAT, FORMAT_VERSION = "cavein summary", 1
 

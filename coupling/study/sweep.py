@@ -38,13 +38,13 @@ import re
 import sys
 from dataclasses import dataclass
 
-from coupling.config.study import StudyConfig, study_config_from_toml
-from coupling.leakage.run import RunStopped
-from coupling.output.atomic import write_json_atomic
-from coupling.output.rundir import clear_outputs
-from coupling.report.sweep_figure import comparison_figure
-from coupling.study.run import run_study
-from structural.tomlio import read_toml_file
+from cavein.coupling.config.study import StudyConfig, study_config_from_toml
+from cavein.coupling.leakage.run import RunStopped
+from cavein.coupling.output.atomic import write_json_atomic
+from cavein.coupling.output.rundir import clear_outputs
+from cavein.coupling.report.sweep_figure import comparison_figure
+from cavein.coupling.study.run import run_study
+from cavein.structural.tomlio import read_toml_file
 
 _NAME = re.compile(r"[A-Za-z0-9_.-]+\Z")
 

@@ -5,9 +5,9 @@ The model is a plane frame written with numpy alone: straight Euler-Bernoulli el
 (E A, E I of the gypsum rectangle) on the centre-line circle; at each joint two nodes tied by
 compression-only contact springs over the contact height, a tension-only bolt and a linear
 shear spring; radial Winkler springs at the nodes (compression-only with the slack fraction
-of :mod:`structural.soil`, or two-sided); the sector pressures interpolated linearly and
+of :mod:`cavein.structural.soil`, or two-sided); the sector pressures interpolated linearly and
 applied radially on the outer surface as dead loads; the active sets found by iteration. It
-reads the ring's constants from a :class:`structural.config.RingConfig` and shares no other
+reads the ring's constants from a :class:`cavein.structural.config.RingConfig` and shares no other
 code with ``structural``. ``tests/test_ring_stiffness.py`` checks the ring against it.
 
 Run from the repository root: ``python examples/ring/independent_frame.py`` (a few seconds):
@@ -20,10 +20,10 @@ from pathlib import Path
 
 import numpy as np
 
-from structural.config import RingConfig  # noqa: F401  (the type Frame reads)
-from structural.loads import LoadTable
-from structural.soil import SLACK
-from structural.tomlconfig import read_config
+from cavein.structural.config import RingConfig  # noqa: F401  (the type Frame reads)
+from cavein.structural.loads import LoadTable
+from cavein.structural.soil import SLACK
+from cavein.structural.tomlconfig import read_config
 
 HERE = Path(__file__).parent
 

@@ -10,9 +10,9 @@ import sys
 import time
 from pathlib import Path
 
-from structural.loads import LoadTable
-from structural.sequence import analyse
-from structural.tomlconfig import read_config
+from cavein.structural.loads import LoadTable
+from cavein.structural.sequence import analyse
+from cavein.structural.tomlconfig import read_config
 
 HERE = Path(__file__).parent
 CASES = [("static", "paper_collapse.toml", True), ("dynamic", "paper_collapse_dynamic.toml", True),
