@@ -9,16 +9,13 @@ in Pa, lengths in m, forces in N (LAMMPS ``units si``).
 from __future__ import annotations
 
 import ctypes
-import os
-import pathlib
 from dataclasses import dataclass
 
 import numpy as np
 
-import cavein.coupling
 from cavein.coupling.geometry.grid import CellGrid
-
-PLUGIN_FILE = "caveinplugin.so"
+# Found through the installed distribution (cavein.lammps_plugin), never next to this file.
+from cavein.lammps_plugin import PLUGIN_FILE, plugin_folder, plugin_path  # noqa: F401
 
 # Return codes of the plugin's C functions (plugin/caveinplugin.cpp).
 _STATUS = {
@@ -27,35 +24,6 @@ _STATUS = {
     3: "array is {got} cells but fix '{fix_id}' holds a {want} grid",
     4: "pressure array holds NaN or infinite values",
 }
-
-
-def plugin_path() -> pathlib.Path:
-    """Absolute path of the installed plugin; ``CAVEIN_PLUGIN`` overrides it.
-
-    Examples
-    --------
-    >>> plugin_path().name
-    'caveinplugin.so'
-    """
-    override = os.environ.get("CAVEIN_PLUGIN")
-    if override:
-        path = pathlib.Path(override).resolve()
-        if not path.is_file():
-            raise FileNotFoundError(f"CAVEIN_PLUGIN={override} is not a file")
-        return path
-    # Editable installs give the package two folders: look in each.
-    for folder in cavein.coupling.__path__:
-        candidate = pathlib.Path(folder) / "_plugin" / PLUGIN_FILE
-        if candidate.is_file():
-            return candidate.resolve()
-    raise FileNotFoundError(
-        f"{PLUGIN_FILE} is not installed in {list(cavein.coupling.__path__)}: "
-        "reinstall cavein with 'python3 -m pip install .', which compiles it")
-
-
-def plugin_folder() -> str:
-    """Folder holding the plugin, for the ``lammps.plugins`` entry point of ``lmp``."""
-    return str(plugin_path().parent)
 
 
 def load_plugin(lmp) -> ctypes.CDLL:
