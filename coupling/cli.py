@@ -27,6 +27,7 @@ from cavein.coupling.config.study import (ReportSettings, StudyConfig, inline_ri
                                    study_config_from_toml)
 from cavein.coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput, refuse_unsized
 from cavein.coupling.demo import HeaveDemo, run_demo
+from cavein.coupling.lammps.about import version_report
 from cavein.coupling.lammps.plugin import plugin_path
 from cavein.coupling.leakage.run import RunStopped, run_leakage
 from cavein.coupling.leakage import signals as stop_signals
@@ -43,6 +44,18 @@ from cavein.coupling.study.sweep import failed_cases, load_sweep, run_sweep
 from cavein.structural.cli import register as register_ring
 from cavein.structural.config import SECTIONS as RING_SECTIONS, LayoutKeys, RingConfig
 from cavein.structural.tomlio import describe_keys, read_toml_file
+
+
+class _Version(argparse.Action):
+    """``--version``: cavein's version, the LAMMPS version and the plugin's path, then exit 0."""
+
+    def __init__(self, option_strings, dest, **kwargs):
+        super().__init__(option_strings, dest, nargs=0, default=argparse.SUPPRESS,
+                         help="print cavein's version, the LAMMPS version and the plugin's path, and exit")
+
+    def __call__(self, parser, namespace, values, option_string=None):
+        print(version_report())
+        parser.exit()
 
 
 def _plugin_path(args: argparse.Namespace) -> int:
@@ -317,7 +330,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="cavein",
         description="Leakage-induced collapse of segmental shield tunnels: coupled DEM-Darcy "
                     "strata on LAMMPS and a nonlinear segmental ring on scikit-fem.")
-    parser.add_argument("--version", action="version", version=f"cavein {cavein.coupling.__version__}")
+    parser.add_argument("--version", action=_Version)
     commands = parser.add_subparsers(dest="command", metavar="COMMAND")
 
     path = commands.add_parser(

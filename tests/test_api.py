@@ -144,7 +144,7 @@ def test_notebook_example_runs_on_a_finished_run(tiny_run, tmp_path, monkeypatch
 def test_python_m_cavein_is_the_command():
     out = subprocess.run([sys.executable, "-m", "cavein", "--version"], capture_output=True, text=True,
                          cwd="/", timeout=300)
-    assert out.returncode == 0 and out.stdout.strip() == f"cavein {cavein.__version__}"
+    assert out.returncode == 0 and out.stdout.splitlines()[0] == f"cavein {cavein.__version__}"
     out = subprocess.run([sys.executable, "-m", "cavein", "ring", "--help"], capture_output=True, text=True,
                          cwd="/", timeout=300)
     assert out.returncode == 0 and out.stdout.startswith("usage: cavein ring") and "figures 14-16" in out.stdout
