@@ -3,17 +3,17 @@ that made it) and ``nodes.csv`` (the ring's nodes at every analysed moment).
 
 ``nodes.csv`` columns, units in the names and signs as in :mod:`cavein.structural.results`:
 
-========================== ==========================================================
-``moment``                 the load moment
-``angle_deg``              node angle from the crown, clockwise
-``ux_mm``, ``uy_mm``       displacement (x to the right, y up; model scale)
-``radial_inward_mm``       displacement toward the centre: the node's share of the
-                           convergence of its diameter (crown + invert = the ring's
-                           top-bottom convergence)
-``diameter_convergence_mm`` shortening of the diameter through the node
-``bending_moment_Nm``      + tension inside, whole ring width
-``axial_force_N``          + compression, whole ring width
-========================== ==========================================================
+============================ ==========================================================
+``moment``                   the load moment
+``angle_deg``                node angle from the crown, clockwise
+``ux_mm``, ``uy_mm``         displacement (x to the right, y up; model scale)
+``radial_inward_mm``         displacement toward the centre: the node's share of the
+                             convergence of its diameter (crown + invert = the ring's
+                             top-bottom convergence)
+``diameter_convergence_mm``  shortening of the diameter through the node
+``bending_moment_Nm``        + tension inside, whole ring width
+``axial_force_N``            + compression, whole ring width
+============================ ==========================================================
 
 Moments the ring did not reach (after a collapse) have no rows.
 
