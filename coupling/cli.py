@@ -259,12 +259,17 @@ def _repair(args: argparse.Namespace) -> int:
     return 0
 
 
-def _config(args: argparse.Namespace) -> int:
-    study = load_study_config(args.config) if args.config is not None else StudyConfig()
+def config_rows(study: StudyConfig) -> list[dict[str, str]]:
+    """Every config key of ``study`` as the rows ``cavein config`` prints (``key``, ``value``,
+    ``unit``, ``default``, ``allowed``); the documentation's config reference is made from them."""
     parts = [(cls, getattr(study.run.strata, cls.SECTION.removeprefix("strata."))) for cls in STRATA_SECTIONS]
     parts += [(CouplingSettings, study.run.coupling), (MomentSettings, study.moments), (ReportSettings, study.report)]
-    rows = [row for cls, instance in parts for row in describe_keys(cls, instance)]
-    rows += _ring_rows(study.ring)
+    return [row for cls, instance in parts for row in describe_keys(cls, instance)] + _ring_rows(study.ring)
+
+
+def _config(args: argparse.Namespace) -> int:
+    study = load_study_config(args.config) if args.config is not None else StudyConfig()
+    rows = config_rows(study)
     header = {"key": "key", "value": "value" if args.config is not None else "value (defaults)", "unit": "unit",
               "default": "default", "allowed": "allowed"}
     widths = {name: max(len(header[name]), *(len(row[name]) for row in rows)) for name in ("key", "value", "unit",

@@ -250,9 +250,9 @@ def test_the_series_of_a_run_opens_in_xarray_as_read_time_series_reads_it(open_r
         assert ds["layer_height_m"].values.tolist() == pytest.approx(heights)
 
 
-def test_the_readmes_mdanalysis_snippet_gives_seconds_metres_and_radii(open_run, tiny):
+def test_the_docs_mdanalysis_snippet_gives_seconds_metres_and_radii(open_run, tiny):
     _, out = open_run
-    readme = (pathlib.Path(__file__).resolve().parents[1] / "README.md").read_text()
+    readme = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "guide" / "outputs.md").read_text()
     block = readme.split("<!-- mdanalysis snippet")[1].split("```python\n")[1].split("```")[0]
     (out / "config.toml").write_text((EXAMPLES / "tiny.toml").read_text())
     scope: dict = {}
