@@ -141,6 +141,21 @@ def test_notebook_example_runs_on_a_finished_run(tiny_run, tmp_path, monkeypatch
             plt.close(n)
 
 
+def test_notebook_runs_in_a_kernel_started_at_the_checkout_root(tiny_run):
+    """There the source folder ``cavein/`` comes first on ``sys.path`` (issue 31)."""
+    notebook = json.loads((EXAMPLES / "notebook.ipynb").read_text())
+    code = "\n".join("".join(c["source"]) for c in notebook["cells"] if c["cell_type"] == "code")
+    assert '"runs/tiny"' in code
+    script = ("import matplotlib\nmatplotlib.use('Agg')\n" + code.replace('"runs/tiny"', repr(str(tiny_run.folder)))
+              + "\nprint(cavein.__file__)\nprint(len(run.moments), sectors.shape[0])")
+    root = EXAMPLES.parent
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, cwd=root, timeout=300)
+    assert out.returncode == 0, out.stderr
+    package, counts = out.stdout.splitlines()[-2:]
+    assert pathlib.Path(package) == root / "cavein" / "__init__.py"
+    assert counts == f"{len(tiny_run.moments)} {tiny_run.series.rows}"
+
+
 def test_python_m_cavein_is_the_command():
     out = subprocess.run([sys.executable, "-m", "cavein", "--version"], capture_output=True, text=True,
                          cwd="/", timeout=300)

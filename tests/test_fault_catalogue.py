@@ -430,7 +430,8 @@ CATALOGUE += [
 
 
 def _readme_exit_codes() -> dict[int, str]:
-    text = (REPO / "README.md").read_text()
+    # The exit-code table lives in the user guide's page on stops and resuming.
+    text = (REPO / "docs" / "guide" / "resuming.md").read_text()
     return {int(code): meaning for code, meaning in re.findall(r"^\| (\d) \| (.+) \|$", text, re.MULTILINE)}
 
 
