@@ -95,3 +95,15 @@ def test_regime_rules():
     assert regime(t, eroding, 0.2, [falling(0.1, 3)], strata, 0.004) == "grain rain"
     assert regime(t, eroding, 0.2, [falling(0.1, 40)], strata, 0.004) == "blocks"
     assert regime(t, eroding, 0.2, [falling(0.7, 3)], strata, 0.004) == "blocks"
+
+
+def test_regime_figure_of_two_cases(tmp_path):
+    from coupling.report.regime_figure import regime_figure
+
+    rows = [{"name": "a", "bond": "8 N", "face_number": 4.6, "regime": "blocks", "inrush_kg_per_m": {"2": 9.0},
+             "impacts": [{"crown_mean_peak_kpa": 6.0, "sector_peak_kpa": 15.0, "falling_bonded_share": 0.8}],
+             "paper_sequence": True},
+            {"name": "b", "bond": "36 Pa", "face_number": None, "regime": "grain rain",
+             "inrush_kg_per_m": {"2": 20.0}, "impacts": [], "paper_sequence": False}]
+    png = regime_figure(rows, tmp_path / "map")
+    assert png.stat().st_size > 10_000 and png.with_suffix(".svg").is_file()

@@ -76,6 +76,8 @@ class CaseOutcome:
     ring: dict | None
     face_number: float | None
     regime: str
+    paper_checks: dict = field(default_factory=dict)
+    paper_sequence: bool = False
     notes: list = field(default_factory=list)
 
 
@@ -216,7 +218,23 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
         load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
         regime=regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean), notes=notes)
+    outcome.paper_checks = paper_checks(outcome)
+    outcome.paper_sequence = all(outcome.paper_checks.values())
     return outcome
+
+
+def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
+    """The paper's strata sequence, point by point (issue 32's table): an early inrush, two or
+    more arch cycles, the layers passing 1 mm from the crown up in order, growing crown impacts
+    of 10 kPa or more (the crown mean: what the paper draws as 'top')."""
+    passes = [t for t in outcome.layer_passes_1mm_s.values()]
+    ordered = all(t is not None for t in passes) and all(a <= b for a, b in zip(passes, passes[1:]))
+    peaks = [i["crown_mean_peak_kpa"] for i in outcome.impacts]
+    return {"inrush above 0.5 kg/m within 1 s": (outcome.inrush_kg_per_m.get("1") or 0.0) > 0.5,
+            "two or more arch cycles": len(outcome.arch_cycles) >= 2,
+            "layers pass 1 mm in order": bool(passes) and ordered,
+            "impacts grow": bool(outcome.impacts_grow),
+            "largest impact at least 10 kPa": bool(peaks) and max(peaks) >= 10.0}
 
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
@@ -289,8 +307,12 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = pathlib.Path(argv[0])
     rows = measure_sweep(out)
-    write_json_atomic(out / "strength_map.json", {"cases": [asdict(r) for r in rows]})
+    from coupling.report.regime_figure import regime_figure
+
+    cases = [asdict(r) for r in rows]
+    write_json_atomic(out / "strength_map.json", {"cases": cases})
     (out / "strength_map.md").write_text(markdown_table(rows))
+    regime_figure(cases, out / "strength_map")
     print(markdown_table(rows))
     return 0
 
