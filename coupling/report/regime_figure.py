@@ -31,8 +31,8 @@ MARKERS = {"face stands": ("s", "0.35"), "blocks": ("o", "C3"), "grain rain": ("
 
 
 def _strength_n(bond: str) -> float | None:
-    value, unit = bond.split()
-    return float(value) if unit == "N" else None
+    parts = bond.split()
+    return float(parts[0]) if len(parts) == 2 and parts[1] == "N" else None
 
 
 def _last_inrush(row: dict) -> float:
@@ -62,7 +62,11 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
     for name, (marker, colour) in MARKERS.items():
         inrush_ax.plot([], [], marker, color=colour, label=name)
     inrush_ax.plot([], [], "o", color="w", markeredgecolor="k", markeredgewidth=2.0, label="the paper's sequence")
-    inrush_ax.set(xscale="log", yscale="log", ylabel="inrush at the end (kg/m)")
+    if drawn:
+        inrush_ax.set(xscale="log", yscale="log")
+    else:
+        inrush_ax.text(0.5, 0.5, "no case with a bond strength in N", ha="center", transform=inrush_ax.transAxes)
+    inrush_ax.set(ylabel="inrush at the end (kg/m)")
     inrush_ax.legend(loc="best", fontsize=8)
     impact_ax.axhline(PAPER_THIRD_IMPACT_KPA, color="k", ls="--", lw=0.8)
     impact_ax.text(0.02, PAPER_THIRD_IMPACT_KPA, " paper, third impact", va="bottom", fontsize=8,

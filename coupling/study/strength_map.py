@@ -83,6 +83,8 @@ class CaseOutcome:
 
 def _bond_label(config: dict) -> str:
     bonds = config["strata"].get("bonds", {})
+    if not bonds.get("enabled", True):
+        return "no bonds"
     if "tensile_strength_Pa" in bonds:
         return f"{bonds['tensile_strength_Pa']:g} Pa"
     return f"{bonds.get('tensile_strength_N', 36):g} N"
