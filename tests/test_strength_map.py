@@ -98,7 +98,7 @@ def test_regime_rules():
 
 
 def test_regime_figure_of_two_cases(tmp_path):
-    from coupling.report.regime_figure import regime_figure
+    from cavein.coupling.report.regime_figure import regime_figure
 
     rows = [{"name": "a", "bond": "8 N", "face_number": 4.6, "regime": "blocks", "inrush_kg_per_m": {"2": 9.0},
              "impacts": [{"crown_mean_peak_kpa": 6.0, "sector_peak_kpa": 15.0, "falling_bonded_share": 0.8}],

@@ -4,7 +4,7 @@ Three panels share the bond strength axis (log, N; the face number on top): the 
 the end (kg/m), the largest crown impact read both ways (the mean of the 330, 0 and 30 deg
 sectors, and the largest single crown sector, kPa) with the paper's 18.68 kPa, and the share
 of the falling soil still bonded. Each case's marker says its regime (``face stands``,
-``blocks``, ``grain rain``; :func:`coupling.study.strength_map.regime`); cases whose strata
+``blocks``, ``grain rain``; :func:`cavein.coupling.study.strength_map.regime`); cases whose strata
 follow the paper's sequence are ringed.
 
 Examples
@@ -24,7 +24,7 @@ import pathlib
 
 import numpy as np
 
-from coupling.report.style import subplots
+from cavein.coupling.report.style import subplots
 
 PAPER_THIRD_IMPACT_KPA = 18.68
 MARKERS = {"face stands": ("s", "0.35"), "blocks": ("o", "C3"), "grain rain": ("^", "C0")}

@@ -309,7 +309,7 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     out = pathlib.Path(argv[0])
     rows = measure_sweep(out)
-    from coupling.report.regime_figure import regime_figure
+    from cavein.coupling.report.regime_figure import regime_figure
 
     cases = [asdict(r) for r in rows]
     write_json_atomic(out / "strength_map.json", {"cases": cases})
