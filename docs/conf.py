@@ -40,3 +40,36 @@ html_title = f"cavein {release}"
 html_theme_options = {"description": "Leakage-induced collapse of segmental shield tunnels",
                       "fixed_sidebar": True}
 html_static_path = []
+
+# Equations render offline from Debian's MathJax 2 (libjs-mathjax, which .ci/run installs):
+# the parts the TeX input and CommonHTML output need are copied beside the pages, so the site
+# reads without a network. Without that package the pages point at MathJax's CDN instead.
+MATHJAX = pathlib.Path("/usr/share/javascript/mathjax")
+if (MATHJAX / "MathJax.js").is_file():
+    mathjax_path = "mathjax/MathJax.js?config=TeX-AMS_CHTML"
+    # MyST marks its pages' roots tex2jax_ignore and its math "math": MathJax 2 must process those.
+    mathjax2_config = {"tex2jax": {"inlineMath": [["\\(", "\\)"]], "displayMath": [["\\[", "\\]"]],
+                                   "processClass": "math|tex2jax_process|mathjax_process",
+                                   "ignoreClass": "tex2jax_ignore|mathjax_ignore"}}
+    myst_update_mathjax = False  # its settings are MathJax 3's
+
+
+def _copy_mathjax(app, exception):
+    import shutil
+
+    if exception is not None or app.builder.format != "html" or not (MATHJAX / "MathJax.js").is_file():
+        return
+    target = pathlib.Path(app.outdir) / "_static" / "mathjax"
+    wanted = ("MathJax.js", "config/TeX-AMS_CHTML.js", "extensions", "jax/input/TeX", "jax/output/CommonHTML",
+              "jax/element", "fonts/HTML-CSS/TeX/woff", "localization/en")
+    for part in wanted:
+        source, copy = MATHJAX / part, target / part
+        copy.parent.mkdir(parents=True, exist_ok=True)
+        if source.is_dir():
+            shutil.copytree(source, copy, dirs_exist_ok=True)
+        else:
+            shutil.copy2(source, copy)
+
+
+def setup(app):
+    app.connect("build-finished", _copy_mathjax)
