@@ -10,6 +10,10 @@ load_config(path) -> coupling.config.study.StudyConfig
     Read and check a study config (TOML), as ``cavein run`` does before any work.
 run(config, out, ...) -> Run
     The whole study, as ``cavein run CONFIG --out OUT``: the run directory ``out``, opened.
+open_ensemble(folder) -> EnsembleRun
+    An ensemble folder (``cavein ensemble``): ``EnsembleRun.record`` (``ensemble.json``),
+    ``EnsembleRun.runs`` (each member's Run, by seed), ``EnsembleRun.to_xarray()`` (the
+    members stacked along a ``seed`` dimension).
 open_run(folder) -> Run
     A finished (or stopped) run directory: ``Run.to_pandas()``, ``Run.to_xarray()`` (time,
     sector-angle and layer coordinates, units in ``attrs``), ``Run.moments``, ``Run.ring``,
@@ -23,7 +27,7 @@ Examples
 --------
 >>> import cavein
 >>> sorted(cavein.__all__)
-['Run', '__version__', 'load_config', 'open_run', 'run']
+['EnsembleRun', 'Run', '__version__', 'load_config', 'open_ensemble', 'open_run', 'run']
 
 A notebook, after ``cavein run examples/tiny.toml --out runs/tiny``::
 
@@ -32,8 +36,9 @@ A notebook, after ``cavein run examples/tiny.toml --out runs/tiny``::
     crown.plot()
     [(m.number, m.kind, m.time_s) for m in run.moments]
 """
+from cavein.ensemble import EnsembleRun, open_ensemble
 from cavein.rundir import Run, open_run
 from cavein.study import load_config, run
 from coupling import __version__
 
-__all__ = ["Run", "__version__", "load_config", "open_run", "run"]
+__all__ = ["EnsembleRun", "Run", "__version__", "load_config", "open_ensemble", "open_run", "run"]

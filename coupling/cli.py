@@ -2,7 +2,7 @@
 
 Exit codes: 0 done; 1 a bug (a traceback); 2 a user error (config, paths, the run folder,
 a damaged input file, no command: a one-line message); 3 the run stopped itself as unstable
-(``sweep``: a case failed, the others ran); 4 the disk is full (the message names the file
+(``sweep``, ``ensemble``: a case or member failed, the others ran); 4 the disk is full (the message names the file
 and the free space); 5 stopped by SIGTERM or SIGINT (``--resume`` continues).
 
 Every command that writes files takes ``--out DIR`` (default ``runs/<name of its input
@@ -39,6 +39,8 @@ from coupling.output.series import export_csv, truncate_time_series
 from coupling.report import ring_figures
 from coupling.strata.calibrate_cli import register as register_calibrate
 from coupling.study.run import postprocess, run_study
+from coupling.study.ensemble import load_ensemble, run_ensemble
+from coupling.study.ensemble_stats import parse_seeds
 from coupling.study.sweep import failed_cases, load_sweep, run_sweep
 from structural.cli import register as register_ring
 from structural.config import SECTIONS as RING_SECTIONS, LayoutKeys, RingConfig
@@ -199,6 +201,29 @@ def _sweep(args: argparse.Namespace) -> int:
     return EXIT_STOPPED if failed else 0
 
 
+def _ensemble(args: argparse.Namespace) -> int:
+    # Every member's config is checked before the first one runs.
+    ensemble = load_ensemble(args.config, parse_seeds(args.seeds))
+    for case in ensemble.sweep.cases:
+        refuse_unsized(case.config.document, case.config.run, f"{args.config} at {case.name}")
+    _default_out(args, args.config)
+    comm = MPI.COMM_WORLD
+    record = run_ensemble(ensemble, args.out, cache=args.cache, comm=comm, progress=not args.quiet,
+                          at_rest_only=args.at_rest)
+    if record is None:
+        return 0
+    rest = record.get("at_rest")
+    if rest is not None:
+        ratios = ", ".join(f"{a:g}: {r:.2f}" for a, r in zip(rest["sector_angles_deg"], rest["mean_over_geostatic"]))
+        print(f"at rest, mean of {rest['n']} seeds over geostatic: {ratios}; the bed's criteria "
+              f"{'hold' if rest['criteria']['holds'] else 'do not hold'}")
+    for row in record["failed"]:
+        print(f"cavein ensemble: seed {row['seed']} failed: {row['error']}", file=sys.stderr)
+    print(f"ensemble: {args.out / 'ensemble.json'}, figures in {args.out / 'figures'}"
+          + (f"; {len(record['failed'])} member(s) failed" if record["failed"] else ""))
+    return EXIT_STOPPED if record["failed"] else 0
+
+
 def _repair(args: argparse.Namespace) -> int:
     path = args.folder / "series.h5"
     if not path.is_file():
@@ -324,6 +349,20 @@ def build_parser() -> argparse.ArgumentParser:
                        help="run only this case (repeat for more); finished cases are skipped in any case")
     _add_quiet(sweep)
     sweep.set_defaults(func=_sweep)
+
+    ensemble = commands.add_parser(
+        "ensemble", help="one 'cavein run' per packing seed, and the statistics over them: bands, "
+                         "spreads, the ring on the mean loads (serial, or under mpiexec -n N)")
+    ensemble.add_argument("config", type=pathlib.Path, help="study config (TOML), e.g. examples/quick.toml")
+    ensemble.add_argument("--seeds", required=True, metavar="LIST",
+                          help="packing seeds (strata.particles.seed): a list such as 1-5, 1,3,7 or 1-3,7")
+    _add_out(ensemble, "output folder (one sub-folder seed-N a member)")
+    ensemble.add_argument("--at-rest", action="store_true",
+                          help="only each seed's bed at rest and its statistics (no leakage run)")
+    ensemble.add_argument("--cache", type=pathlib.Path, default=None,
+                          help="folder of reusable consolidated beds (default OUT/beds)")
+    _add_quiet(ensemble)
+    ensemble.set_defaults(func=_ensemble)
 
     strata = commands.add_parser(
         "strata", help="coupled leakage run of the strata model (serial, or under mpiexec -n N)")

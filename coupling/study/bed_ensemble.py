@@ -1,0 +1,65 @@
+"""The bed at rest over packing seeds: one bed per seed (:func:`coupling.strata.bed.build_bed`,
+reused from the bed cache), its 12 sector loads and the geostatic pressure it is judged
+against (:mod:`coupling.report.at_rest`'s reference: the bed's own porosity and surface, K0
+of ``[report] friction_angle_deg``). ``cavein ensemble --at-rest`` and the bed's ensemble
+tests use it; the cost of a whole study per seed is left out.
+
+Loads in kPa, forces in N/m, times in s.
+"""
+from __future__ import annotations
+
+import dataclasses
+import pathlib
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from coupling.config.study import StudyConfig
+from coupling.strata.bed import Bed, build_bed, load_bed
+from coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
+
+
+@dataclass(frozen=True)
+class BedMember:
+    """One seed's bed at rest: its sector loads and geostatic pressure (kPa), the bed, and
+    the wall-clock seconds its build took here (0 when it came from the cache)."""
+
+    seed: int
+    loads_kpa: np.ndarray
+    geostatic_kpa: np.ndarray
+    bed: Bed
+    build_s: float
+
+    def to_dict(self) -> dict:
+        return {"seed": self.seed, "sector_pressure_kpa": [float(v) for v in self.loads_kpa],
+                "geostatic_kpa": [float(v) for v in self.geostatic_kpa], "atoms": self.bed.atoms,
+                "porosity": self.bed.porosity, "surface_m": self.bed.surface,
+                "tunnel_uplift_N_per_m": self.bed.tunnel_uplift,
+                "replaced_weight_N_per_m": self.bed.replaced_weight, "bed_key": self.bed.key,
+                "build_s": self.build_s}
+
+
+def with_seed(study: StudyConfig, seed: int) -> StudyConfig:
+    """``study`` with its packing seed (``strata.particles.seed``) set to ``seed``."""
+    strata = study.run.strata
+    strata = dataclasses.replace(strata, particles=dataclasses.replace(strata.particles, seed=seed))
+    return dataclasses.replace(study, run=dataclasses.replace(study.run, strata=strata))
+
+
+def geostatic_of(study: StudyConfig, bed: Bed) -> np.ndarray:
+    """The geostatic normal pressure (kPa) on the 12 sectors of ``bed``."""
+    strata = study.run.strata
+    return geostatic_pressure_kpa(strata.tunnel_geometry, bed.surface,
+                                  buoyant_unit_weight(bed.porosity, strata.particles.density),
+                                  at_rest_coefficient(study.report.friction_angle_deg))
+
+
+def bed_member(study: StudyConfig, seed: int, cache: pathlib.Path, comm=None) -> BedMember:
+    """Build (or reuse) the bed of ``study`` at packing seed ``seed`` (collective under MPI)."""
+    seeded = with_seed(study, seed)
+    cached = load_bed(pathlib.Path(cache) / f"bed-{seeded.run.strata.bed_key()}") is not None
+    started = time.perf_counter()
+    bed = build_bed(seeded.run.strata, pathlib.Path(cache), comm=comm)
+    return BedMember(seed, np.asarray(bed.sector_pressure_kpa, dtype=float), geostatic_of(seeded, bed), bed,
+                     0.0 if cached else time.perf_counter() - started)
