@@ -193,3 +193,89 @@ def test_ensemble_members_differ_only_in_the_seed():
     assert a.level_key() != b.level_key()
     import dataclasses
     assert dataclasses.replace(a, particles=b.particles) == b
+
+
+def test_a_failed_member_is_reported_and_none_finished_gives_an_empty_record(tmp_path):
+    from coupling.study.ensemble import collect
+
+    ensemble = load_ensemble(EXAMPLES / "tiny.toml", (1, 2))
+    (tmp_path / "sweep.json").write_text(json.dumps({"source": "x", "cases": [], "failed": [
+        {"name": member_name(2), "set": {SEED_KEY: 2}, "folder": member_name(2), "error": "RunStopped: unstable"}]}))
+    record = collect(ensemble, tmp_path)
+    assert record["failed"] == [{"seed": 2, "error": "RunStopped: unstable"}]
+    assert record["seeds"] == [] and record["at_rest"] is None and record["history"] is None
+
+
+TINY_SHORT_S = 0.03
+
+
+@pytest.fixture(scope="module")
+def tiny_ensemble(tmp_path_factory):
+    """``cavein ensemble`` on the tiny preset cut to 0.03 s, seeds 1 and 2 (about 5 min on the
+    shared 2 cores, 2026-12-23; most of it the two beds)."""
+    from coupling.cli import main
+
+    folder = tmp_path_factory.mktemp("ensemble")
+    text = (EXAMPLES / "tiny.toml").read_text().replace("duration_s = 0.1", f"duration_s = {TINY_SHORT_S}")
+    assert f"duration_s = {TINY_SHORT_S}" in text
+    config = folder / "tiny_short.toml"
+    config.write_text(text)
+    assert main(["ensemble", str(config), "--seeds", "1,2", "--out", str(folder / "out"), "--quiet"]) == 0
+    return folder / "out", config
+
+
+def test_tiny_ensemble_end_to_end(tiny_ensemble):
+    import cavein
+    from coupling.leakage.moments import crown_pressure_kpa
+    from coupling.study.run import load_history
+
+    out, _ = tiny_ensemble
+    record = json.loads((out / "ensemble.json").read_text())
+    assert record["format"] == "cavein ensemble" and record["seeds"] == [1, 2] and record["failed"] == []
+    members = [json.loads((out / member_name(s) / "summary.json").read_text()) for s in (1, 2)]
+    assert [m["config"]["strata"]["particles"]["seed"] for m in members] == [1, 2]
+    # At rest: the statistics of the two members' own bed records.
+    beds = [json.loads(read_time_series(out / member_name(s) / "series.h5").metadata["bed"]) for s in (1, 2)]
+    loads = np.array([b["sector_pressure_kpa"] for b in beds])
+    rest = record["at_rest"]
+    assert rest["n"] == 2
+    np.testing.assert_allclose(rest["mean_kpa"], loads.mean(axis=0), rtol=1e-12)
+    np.testing.assert_allclose(rest["standard_error_kpa"], loads.std(axis=0, ddof=1) / np.sqrt(2), rtol=1e-12)
+    assert not np.allclose(loads[0], loads[1])   # two packings, two load sets
+    # Through the leak: for two members the median is their mean.
+    series = [read_time_series(out / member_name(s) / "series.h5") for s in (1, 2)]
+    crown = np.array([crown_pressure_kpa(load_history(s)["mean"]) for s in series])
+    np.testing.assert_allclose(record["history"]["crown_pressure_kpa"]["median"], crown.mean(axis=0), rtol=1e-12)
+    assert record["history"]["time_s"][-1] == pytest.approx(TINY_SHORT_S, rel=0.01)
+    # Key moments and the ring, per member as in its summary.
+    for seed, summary in zip((1, 2), members):
+        assert [m["time_s"] for m in record["moments"]["members"][str(seed)]] == [m["time_s"] for m in summary["key_moments"]]
+    assert record["ring"]["mean_loads"]["moments"][0] == 1
+    assert {p.name for p in (out / "figures").glob("*.png")} == set(record["figures"])
+    # The same through the API, with a seed dimension.
+    ds = cavein.open_ensemble(out).to_xarray()
+    assert ds.sizes["seed"] == 2 and ds["sector_pressure_kpa"].dims == ("seed", "time", "sector_angle")
+    np.testing.assert_allclose(ds["at_rest_kpa"].mean("seed").values, rest["mean_kpa"], rtol=1e-12)
+
+
+def test_tiny_ensemble_skips_finished_members(tiny_ensemble, capsys):
+    from coupling.cli import main
+
+    out, config = tiny_ensemble
+    stamp = [(out / member_name(s) / "summary.json").stat().st_mtime_ns for s in (1, 2)]
+    assert main(["ensemble", str(config), "--seeds", "1-2", "--out", str(out)]) == 0
+    assert capsys.readouterr().out.count("finished before: skipped") == 2
+    assert [(out / member_name(s) / "summary.json").stat().st_mtime_ns for s in (1, 2)] == stamp
+
+
+def test_at_rest_only_ensemble_reuses_the_beds_and_agrees(tiny_ensemble, tmp_path):
+    from coupling.cli import main
+
+    out, config = tiny_ensemble
+    assert main(["ensemble", str(config), "--seeds", "1,2", "--at-rest", "--cache", str(out / "beds"),
+                 "--out", str(tmp_path / "rest"), "--quiet"]) == 0
+    rest = json.loads((tmp_path / "rest" / "ensemble.json").read_text())
+    full = json.loads((out / "ensemble.json").read_text())
+    np.testing.assert_allclose(rest["at_rest"]["mean_kpa"], full["at_rest"]["mean_kpa"], rtol=1e-12)
+    assert [m["build_s"] for m in rest["members"]] == [0.0, 0.0]   # from the cache
+    assert rest["figures"] == ["fig06_ensemble_at_rest.png"]

@@ -33,6 +33,7 @@ from coupling.strata.geostatic import GRAVITY
 from coupling.strata.packing import loose_cloud
 
 DRY_GAMMA_W = 1e-6   # N/m^3: "no water" for the drag fix, which needs a unit weight > 0
+SMOOTH = 5           # sampling windows in the running mean the minimum is taken on
 
 
 @dataclass(frozen=True)
@@ -47,12 +48,18 @@ class Trapdoor:
     travel: float = 0.006
     rest_time: float = 0.02
     sample_time: float = 0.002
+    ramp_time: float = 0.01
+
+    def position(self, elapsed) -> np.ndarray:
+        """How far the door has gone (m) ``elapsed`` s after it started (``trapdoor.in``'s ramp)."""
+        elapsed = np.asarray(elapsed, dtype=float)
+        return self.rate * (elapsed - self.ramp_time * -np.expm1(-elapsed / self.ramp_time))
 
     def __post_init__(self) -> None:
         width = self.strata.domain.width
         if not 0 < self.door_width < width:
             raise ValueError(f"trapdoor door_width = {self.door_width} m: must be in (0, box width {width}) m")
-        for name in ("rate", "travel", "rest_time", "sample_time"):
+        for name in ("rate", "travel", "rest_time", "sample_time", "ramp_time"):
             if not getattr(self, name) > 0:
                 raise ValueError(f"trapdoor {name} = {getattr(self, name)}: must be > 0")
 
@@ -83,12 +90,34 @@ class TrapdoorResult:
         return self.load / self.overburden
 
     @property
+    def smoothed_ratio(self) -> np.ndarray:
+        """:attr:`ratio` after the door moved, as a running mean over :data:`SMOOTH` windows
+        (the minimum of the raw window means would pick the deepest of their scatter)."""
+        moving = self.ratio[1:]
+        width = min(SMOOTH, moving.size)
+        return np.convolve(moving, np.ones(width) / width, mode="valid")
+
+    @property
     def minimum_ratio(self) -> float:
-        return float(np.min(self.ratio))
+        return float(np.min(self.smoothed_ratio))
+
+    @property
+    def minimum_at(self) -> float:
+        """The door's displacement (m) at the smoothed minimum (the middle of its windows)."""
+        k = int(np.argmin(self.smoothed_ratio))
+        return float(np.mean(self.displacement[1:][k:k + min(SMOOTH, self.displacement.size - 1)]))
+
+    @property
+    def final_ratio(self) -> float:
+        """The mean ratio over the last third of the travel: the steady state."""
+        last = self.displacement >= self.displacement[-1] * 2 / 3
+        return float(np.mean(self.ratio[last]))
 
     def to_dict(self) -> dict:
         out = {k: v for k, v in dataclasses.asdict(self).items() if k not in ("displacement", "load")}
         return {**out, "depth_over_width": self.depth / self.door_width, "minimum_ratio": self.minimum_ratio,
+                "minimum_at_m": self.minimum_at, "final_ratio": self.final_ratio,
+                "initial_ratio": self.initial_load / self.overburden,
                 "displacement_m": self.displacement.tolist(), "load_N_per_m": self.load.tolist()}
 
 
@@ -132,7 +161,7 @@ def _gathered(lmp, name: str, comm) -> np.ndarray:
     return values if comm is None else np.concatenate(comm.allgather(values))
 
 
-def lower_door(test: Trapdoor, folder: pathlib.Path, comm=None, progress=None) -> TrapdoorResult:
+def lower_door(test: Trapdoor, folder: pathlib.Path, comm=None) -> TrapdoorResult:
     """Build (or reuse) the dry level bed, let it rest on the closed door, lower the door by
     ``test.travel`` at ``test.rate``, and record its load every ``test.sample_time``."""
     folder = pathlib.Path(folder)
@@ -141,7 +170,8 @@ def lower_door(test: Trapdoor, folder: pathlib.Path, comm=None, progress=None) -
     dry_level_bed(config, folder, comm)
     centre = config.domain.width / 2
     variables = dict(model_variables(config), level=folder / "level.restart",
-                     door_lo=centre - test.door_width / 2, door_hi=centre + test.door_width / 2)
+                     door_lo=centre - test.door_width / 2, door_hi=centre + test.door_width / 2,
+                     box_bottom=-(test.travel + 4 * config.particles.d_max), door_ramp=test.ramp_time)
     dt = variables["dt"]
     window = max(1, int(round(test.sample_time / dt)))
     lmp = _lammps(folder, "trapdoor.log", comm)
@@ -163,13 +193,11 @@ def lower_door(test: Trapdoor, folder: pathlib.Path, comm=None, progress=None) -
         lmp.command(f"variable door_t0 internal {now!r}")
         lmp.command(f"variable door_rate internal {test.rate!r}")
         displacement, load = [0.0], [initial]
-        for k in range(int(np.ceil(test.travel / (test.rate * window * dt)))):
+        while displacement[-1] < test.travel:
             lmp.command(f"run {window}")
             load.append(float(lmp.extract_fix("door_mean", 0, 0)))
             # The window's mean load goes with its middle displacement.
-            displacement.append(test.rate * (float(lmp.get_thermo("time")) - now - 0.5 * window * dt))
-            if progress is not None and k % 25 == 0:
-                progress(displacement[-1], load[-1])
+            displacement.append(float(test.position(float(lmp.get_thermo("time")) - now - 0.5 * window * dt)))
     finally:
         lmp.close()
     return TrapdoorResult(door_width=test.door_width, depth=depth, porosity=porosity, atoms=int(y.shape[0]),

@@ -107,6 +107,7 @@ def run_ensemble(ensemble: Ensemble, out: pathlib.Path, *, cache: pathlib.Path |
         if rank != 0:
             return None
         record = collect(ensemble, out)
+    out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "ensemble.json", record)
     from coupling.report.ensemble_figures import ensemble_figures  # matplotlib, rank 0 only
     record["figures"] = [str(p.name) for p in ensemble_figures(record, out / "figures")]

@@ -40,7 +40,8 @@ def run(out: pathlib.Path, settings: pathlib.Path = HERE / "trapdoor.toml", only
         if comm is None or comm.rank == 0:
             print(f"H/B = {hb:g} (measured {result.depth / width:.3f}): {result.atoms} disks, initial load "
                   f"{result.initial_load / result.overburden:.3f} of the overburden, minimum "
-                  f"{result.minimum_ratio:.3f}; {result.seconds:.0f} s", flush=True)
+                  f"{result.minimum_ratio:.3f} at {result.minimum_at / width:.3%} of B, steady {result.final_ratio:.3f}; "
+                  f"{result.seconds:.0f} s", flush=True)
     if comm is not None and comm.rank != 0:
         return None
     verdict = judge_minima([r["depth_over_width"] for r in results], [r["minimum_ratio"] for r in results], phi)
