@@ -12,7 +12,8 @@ MODULES = ["coupling." + m for m in (
     "output.series", "output.snapshots", "output.vtk", "output.network",
     "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors", "strata.geostatic",
     "strata.floor_servo", "strata.creep",
-    "study.summary", "study.sweep", "report.sweep_figure", "report.style")]
+    "study.summary", "study.sweep", "report.sweep_figure", "report.style", "study.ensemble_stats",
+    "strata.arching")]
 MODULES += ["cavein", "cavein.rundir", "cavein.study"]
 MODULES += ["structural"] + ["structural." + m for m in (
     "angles", "tomlio", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",

@@ -17,7 +17,7 @@ Examples
 --------
 >>> loads = np.array([[1.0] * 12, [3.0] * 12])
 >>> stats = at_rest_statistics(loads, np.full((2, 12), 2.0))
->>> stats.mean[0], round(float(stats.std[0]), 3), round(float(stats.standard_error[0]), 3), stats.n
+>>> float(stats.mean[0]), round(float(stats.std[0]), 3), round(float(stats.standard_error[0]), 3), stats.n
 (2.0, 1.414, 1.0, 2)
 >>> criteria = bed_criteria(stats)
 >>> criteria["holds"], criteria["invert_over_crown"]
@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import re
+import warnings
 from dataclasses import dataclass
 
 import numpy as np
@@ -139,8 +140,10 @@ def bands(values, axis: int = 0) -> dict[str, np.ndarray]:
     """The 10 %, 50 % and 90 % points of ``values`` over the members (``axis``), NaN-aware:
     ``{"p10", "median", "p90"}``. A member that has no value at a time (NaN) is left out there."""
     values = np.asarray(values, dtype=float)
-    low, mid, high = np.nanpercentile(values, BAND, axis=axis) if np.isfinite(values).any() else (
-        np.full(np.delete(values.shape, axis), np.nan),) * 3
+    with warnings.catch_warnings():
+        # A time at which no member has a value is NaN in the bands, not a warning.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        low, mid, high = np.nanpercentile(values, BAND, axis=axis)
     return {"p10": low, "median": mid, "p90": high}
 
 
