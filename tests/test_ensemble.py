@@ -252,6 +252,7 @@ def test_tiny_ensemble_end_to_end(tiny_ensemble):
         assert [m["time_s"] for m in record["moments"]["members"][str(seed)]] == [m["time_s"] for m in summary["key_moments"]]
     assert record["ring"]["mean_loads"]["moments"][0] == 1
     assert {p.name for p in (out / "figures").glob("*.png")} == set(record["figures"])
+    assert "| 1 | leak_start |" in (out / "ensemble.md").read_text()
     # The same through the API, with a seed dimension.
     ds = cavein.open_ensemble(out).to_xarray()
     assert ds.sizes["seed"] == 2 and ds["sector_pressure_kpa"].dims == ("seed", "time", "sector_angle")
@@ -279,3 +280,24 @@ def test_at_rest_only_ensemble_reuses_the_beds_and_agrees(tiny_ensemble, tmp_pat
     np.testing.assert_allclose(rest["at_rest"]["mean_kpa"], full["at_rest"]["mean_kpa"], rtol=1e-12)
     assert [m["build_s"] for m in rest["members"]] == [0.0, 0.0]   # from the cache
     assert rest["figures"] == ["fig06_ensemble_at_rest.png"]
+
+
+def test_tables_and_figures_of_a_synthetic_record(tmp_path):
+    from coupling.report.ensemble_figures import ensemble_figures, ensemble_tables
+    from coupling.study.ensemble import at_rest_record
+
+    geo = symmetric_geostatic()
+    ensemble = load_ensemble(EXAMPLES / "tiny.toml", (1, 2))
+    record = at_rest_record(ensemble, [1, 2], np.array([geo * 0.9, geo * 1.1]), np.array([geo, geo]), [])
+    record["moments"] = moment_spread([1, 2], [
+        summary([0.0, 0.3], [3.0, 9.0], ["leak_start", "impact"], [1.0, 5.0]),
+        summary([0.0, 0.5], [3.4, 7.0], ["leak_start", "impact"], [1.4, 3.0])])
+    record["ring"] = {"members": {}, "collapse_moment": {"members_collapsed": 0, "n": 0, "mean": None},
+                      "mean_loads": {"moments": [1, 2], "convergence_prototype_mm": [1.2, 4.0], "hinges_deg": [[], [80.0]]}}
+    text = ensemble_tables(record)
+    assert "| mean / geostatic | 1.00 |" in text
+    assert "| 2 | impact | 0.4 ± 0.14 [0.3, 0.5] (n 2) | 8 ± 1.4 [7, 9] (n 2) | 4 ± 1.4 [3, 5] (n 2) | 4, [80.0] |" in text
+    assert "Impact 1: 8 ± 1.4 [7, 9] (n 2) kPa." in text
+    record["history"] = None
+    pngs = ensemble_figures(record, tmp_path)
+    assert [p.name for p in pngs] == ["fig06_ensemble_at_rest.png", "fig17_ensemble_moments_ring.png"]

@@ -124,3 +124,48 @@ def ensemble_figures(record: dict, out_dir: pathlib.Path) -> list[pathlib.Path]:
     if record.get("moments") and record["moments"]["members"]:
         drawings.append(moments_figure(record))
     return [save(d, out_dir).png for d in drawings]
+
+
+def _cell(part: dict, digits: int = 3) -> str:
+    if not part or part.get("mean") is None:
+        return "-"
+    text = f"{part['mean']:.{digits}g}"
+    if part.get("std") is not None:
+        text += f" ± {part['std']:.2g}"
+    return text + f" [{part['min']:.{digits}g}, {part['max']:.{digits}g}] (n {part['n']})"
+
+
+def ensemble_tables(record: dict) -> str:
+    """``ensemble.md``: the at-rest table, and per key moment the members' spread and the
+    ring on the members' mean loads (mean ± std [min, max] (n) over the members)."""
+    lines = [f"# Ensemble of {len(record['seeds'])} packing seeds: {', '.join(map(str, record['seeds']))}", ""]
+    rest = record.get("at_rest")
+    if rest:
+        lines += ["## At rest (kPa)", "", "| sector (deg) | " + " | ".join(f"{a:g}" for a in rest["sector_angles_deg"]) + " |",
+                  "| --- " * 13 + "|"]
+        for label, key in (("geostatic", "geostatic_kpa"), ("mean", "mean_kpa"), ("std", "std_kpa"),
+                           ("standard error", "standard_error_kpa"), ("mean / geostatic", "mean_over_geostatic")):
+            lines.append(f"| {label} | " + " | ".join(f"{v:.2f}" for v in rest[key]) + " |")
+        lines += ["", f"The bed's criteria on the mean {'hold' if rest['criteria']['holds'] else 'do not hold'} "
+                  f"(invert / crown {rest['criteria']['invert_over_crown']:.2f}).", ""]
+    moments, ring = record.get("moments"), record.get("ring")
+    if moments:
+        mean = (ring or {}).get("mean_loads") or {"moments": []}
+        on_mean = dict(zip(mean["moments"], zip(mean.get("convergence_prototype_mm", []), mean.get("hinges_deg", []))))
+        lines += ["## Key moments and the ring", "",
+                  "| moment | kinds | time (s) | crown load (kPa) | convergence, prototype (mm) | ring on the mean loads: "
+                  "convergence (mm), hinges (deg) |", "| --- | --- | --- | --- | --- | --- |"]
+        for row in moments["by_number"]:
+            ring_cell = "-"
+            if row["number"] in on_mean:
+                u, hinges = on_mean[row["number"]]
+                ring_cell = f"{u:.3g}, {hinges or 'none'}"
+            lines.append(f"| {row['number']} | {', '.join(row['kinds'])} | {_cell(row['time_s'])} | "
+                         f"{_cell(row['crown_pressure_kpa'])} | {_cell(row['convergence_prototype_mm'])} | {ring_cell} |")
+        collapse = ring["collapse_moment"] if ring else None
+        if collapse is not None:
+            lines += ["", f"Collapse: {collapse['members_collapsed']} of {len(record['seeds'])} members "
+                      f"(moment {_cell(collapse)}); on the mean loads: {mean.get('collapse_moment')}."]
+        for k, impact in enumerate(moments["impacts_kpa"]):
+            lines.append(f"Impact {k + 1}: {_cell(impact)} kPa.")
+    return "\n".join(lines) + "\n"

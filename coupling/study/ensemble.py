@@ -7,7 +7,8 @@ packings. The members are the cases of a sweep (:mod:`coupling.study.sweep`) tha
 in ``strata.particles.seed``: they run one after another into ``DIR/seed-<n>/`` on the given
 ranks, share the bed cache ``DIR/beds`` (one bed per seed), are skipped when finished, and a
 member that fails is recorded in ``DIR/sweep.json`` while the others go on. Then, on rank 0,
-``DIR/ensemble.json`` (:func:`collect`) and the figures (:mod:`coupling.report.ensemble_figures`)::
+``DIR/ensemble.json`` (:func:`collect`), the figures and ``DIR/ensemble.md``, its tables
+(:mod:`coupling.report.ensemble_figures`)::
 
     at_rest        per sector mean, std, standard error and n of the bed's loads, the
                    geostatic pressure, and the bed's criteria on the mean
@@ -33,7 +34,7 @@ import numpy as np
 
 from coupling.config.study import StudyConfig, study_config_from_toml
 from coupling.leakage.moments import crown_pressure_kpa
-from coupling.output.atomic import write_json_atomic
+from coupling.output.atomic import atomic_path, write_json_atomic
 from coupling.output.series import read_time_series
 from coupling.report.at_rest import at_rest_reference
 from coupling.report.run_data import RunData
@@ -109,9 +110,12 @@ def run_ensemble(ensemble: Ensemble, out: pathlib.Path, *, cache: pathlib.Path |
         record = collect(ensemble, out)
     out.mkdir(parents=True, exist_ok=True)
     write_json_atomic(out / "ensemble.json", record)
-    from coupling.report.ensemble_figures import ensemble_figures  # matplotlib, rank 0 only
+    # Written before the figures too, so that a failed drawing leaves the numbers.
+    from coupling.report.ensemble_figures import ensemble_figures, ensemble_tables  # matplotlib, rank 0 only
     record["figures"] = [str(p.name) for p in ensemble_figures(record, out / "figures")]
     write_json_atomic(out / "ensemble.json", record)
+    with atomic_path(out / "ensemble.md") as partial:
+        partial.write_text(ensemble_tables(record))
     return record
 
 
@@ -136,7 +140,7 @@ def at_rest_record(ensemble: Ensemble, seeds: list[int], loads: np.ndarray, geos
     return record
 
 
-def _failed_members(out: pathlib.Path, ensemble: Ensemble) -> tuple[list[int], list[dict]]:
+def _member_states(out: pathlib.Path, ensemble: Ensemble) -> tuple[list[int], list[dict]]:
     """The seeds whose member finished (``summary.json`` written) and those recorded as failed."""
     record = json.loads((out / "sweep.json").read_text()) if (out / "sweep.json").is_file() else {}
     failed = {row["name"]: row for row in record.get("failed", [])}
@@ -153,7 +157,7 @@ def _failed_members(out: pathlib.Path, ensemble: Ensemble) -> tuple[list[int], l
 def collect(ensemble: Ensemble, out: pathlib.Path) -> dict:
     """``ensemble.json`` from the finished members' folders in ``out`` (rank 0's work)."""
     out = pathlib.Path(out)
-    seeds, failed = _failed_members(out, ensemble)
+    seeds, failed = _member_states(out, ensemble)
     friction = ensemble.base.report.friction_angle_deg
     loads, geostatic, runs = [], [], []
     for seed in seeds:
