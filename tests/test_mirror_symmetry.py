@@ -11,7 +11,10 @@ contact; round-off alone parts them at 1e-15 m and grows by chaos. Measured on t
 preset's 589-disk pile (2026-12-23): the mismatch is 5e-15 m at step 8000 (first spins, 9
 rad/s), 5e-11 m at 12000 and 1e-6 m at 16000; the same pile with one disk moved by 1e-15 m
 and not mirrored parts from itself just as fast (2e-15, 6e-12, 5e-7 m at 12000, 16000,
-20000), and on two ranks the mirror mismatch is the same to the bit. So the horizon of the
+20000), and on two ranks the mirror mismatch is the same to the bit. With the touching pairs
+bonded at step 8000 (``fix bond/contacts``, the bonded branch of the contact law) the
+mismatch is 2e-11 m at 12000. The check's reach: the sliding friction 1 % larger in the
+mirrored run alone parts them by 3.5e-6 m and 0.96 rad/s (of 45) at 12000 steps. So the horizon of the
 check is about 12000 steps, where a handed term would show at 1e-6 m or more.
 """
 from __future__ import annotations
@@ -48,8 +51,10 @@ def pile(config, seed: int = 3):
     return np.array(xs), np.array(ys), rng.uniform(p.d_min, p.d_max, len(xs))
 
 
-def fall(config, x, y, diameter, folder: pathlib.Path):
-    """Positions and spins (sorted by atom ID) after ``STEPS`` steps of the bed stages' forces."""
+def fall(config, x, y, diameter, folder: pathlib.Path, bond_at: int | None = None):
+    """Positions and spins (sorted by atom ID) after ``STEPS`` steps of the bed stages' forces;
+    ``bond_at``: the step at which the touching pairs are bonded, as ``strata_bond.in`` does
+    (the quick preset's 14 N bonds)."""
     folder.mkdir(parents=True, exist_ok=True)
     write_disk_data(folder / "pile.data", x, y, diameter, (0.0, config.domain.width, 0.0, config.domain.height),
                     density=config.particles.density)
@@ -58,7 +63,12 @@ def fall(config, x, y, diameter, folder: pathlib.Path):
         load_plugin(lmp)
         run_deck(lmp, "strata_state.in", dict(model_variables(config), bed=folder / "pile.data", bed_format="data"))
         lmp.command(f"fix local_damping all damping/cundall {config.contacts.damping} {config.contacts.damping}")
-        lmp.command(f"run {STEPS}")
+        if bond_at is not None:
+            lmp.command(f"run {bond_at}")
+            lmp.command("fix glue all bond/contacts tolerance 0.1 tensile 14 shear 14 area 0.0")
+            lmp.command("run 0")
+            lmp.command("unfix glue")
+        lmp.command(f"run {STEPS - (bond_at or 0)}")
         n = lmp.extract_global("nlocal")
         order = np.argsort(np.asarray(lmp.numpy.extract_atom("id"))[:n])
         return (np.asarray(lmp.numpy.extract_atom("x"))[:n, :2][order].copy(),
@@ -67,14 +77,15 @@ def fall(config, x, y, diameter, folder: pathlib.Path):
         lmp.close()
 
 
-@pytest.mark.parametrize("rolling", [0.0, 0.65])
-def test_mirrored_pile_stays_the_mirror_image(tmp_path, rolling):
+@pytest.mark.parametrize("rolling, bond_at", [(0.0, None), (0.65, None), (0.0, 8000)])
+def test_mirrored_pile_stays_the_mirror_image(tmp_path, rolling, bond_at):
     config = load_study_config(EXAMPLES / "tiny.toml").run.strata
     config = dataclasses.replace(config, contacts=dataclasses.replace(config.contacts, rolling_friction=rolling))
     width = config.domain.width
     assert config.tunnel_geometry.cx == pytest.approx(width / 2, abs=1e-15)
     x, y, d = pile(config)
-    (xa, spin_a), (xb, spin_b) = fall(config, x, y, d, tmp_path / "a"), fall(config, width - x, y, d, tmp_path / "b")
+    (xa, spin_a), (xb, spin_b) = (fall(config, x, y, d, tmp_path / "a", bond_at),
+                                  fall(config, width - x, y, d, tmp_path / "b", bond_at))
     # The pile has fallen and spun: the check has contacts to fail on.
     assert np.max(y - xa[:, 1]) > 2e-3 and np.max(np.abs(spin_a)) > 10.0
     assert np.max(np.abs(xb[:, 0] - (width - xa[:, 0]))) < 1e-8
