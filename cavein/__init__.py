@@ -11,6 +11,10 @@ load_config(path) -> cavein.coupling.config.study.StudyConfig
     Read and check a study config (TOML), as ``cavein run`` does before any work.
 run(config, out, ...) -> Run
     The whole study, as ``cavein run CONFIG --out OUT``: the run directory ``out``, opened.
+open_ensemble(folder) -> EnsembleRun
+    An ensemble folder (``cavein ensemble``): ``EnsembleRun.record`` (``ensemble.json``),
+    ``EnsembleRun.runs`` (each member's Run, by seed), ``EnsembleRun.to_xarray()`` (the
+    members stacked along a ``seed`` dimension).
 open_run(folder) -> Run
     A finished (or stopped) run directory: ``Run.to_pandas()``, ``Run.to_xarray()`` (time,
     sector-angle and layer coordinates, units in ``attrs``), ``Run.moments``, ``Run.ring``,
@@ -39,7 +43,7 @@ Examples
 --------
 >>> import cavein
 >>> sorted(cavein.__all__)
-['Run', '__version__', 'load_config', 'open_run', 'plugin_path', 'run']
+['EnsembleRun', 'Run', '__version__', 'load_config', 'open_ensemble', 'open_run', 'plugin_path', 'run']
 
 A notebook, after ``cavein run examples/tiny.toml --out runs/tiny``::
 
@@ -59,8 +63,9 @@ import sys
 __version__ = "0.1.0"
 
 _LAZY = {"Run": "cavein.rundir", "open_run": "cavein.rundir", "load_config": "cavein.study",
-         "run": "cavein.study", "plugin_path": "cavein.lammps_plugin"}
-__all__ = ["Run", "__version__", "load_config", "open_run", "plugin_path", "run"]
+         "run": "cavein.study", "plugin_path": "cavein.lammps_plugin",
+         "EnsembleRun": "cavein.ensemble", "open_ensemble": "cavein.ensemble"}
+__all__ = ["EnsembleRun", "Run", "__version__", "load_config", "open_ensemble", "open_run", "plugin_path", "run"]
 #: Subpackages that live in top-level folders of the repository (mapped in the wheel).
 CHECKOUT_SUBPACKAGES = ("coupling", "structural")
 
