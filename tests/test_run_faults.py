@@ -260,6 +260,23 @@ def test_a_full_disk_gives_one_message_and_a_resumable_run(bed_cache, tmp_path):
     assert resumed.interval == state["interval"] + 1
 
 
+def test_a_full_disk_in_the_bed_build_exits_4_with_one_line(tmp_path):
+    # The bed cache on a 600 kB file system: the level bed's restart does not fit. Measured:
+    # exit 4, "no space left on the device writing ..." (LAMMPS's write_restart I/O error).
+    disk = tmp_path / "small"
+    if not _mount_tmpfs(disk, "600k"):
+        pytest.skip("cannot mount a small tmpfs here (not root)")
+    try:
+        config = write_tiny(tmp_path / "tiny.toml", duration=0.02, checkpoint_every=1)
+        run = subprocess.run(strata(config, disk / "run", disk / "beds"), capture_output=True, text=True, timeout=600)
+    finally:
+        subprocess.run(["umount", str(disk)], check=False)
+    assert run.returncode == 4, run.stderr
+    lines = [line for line in run.stderr.splitlines() if line.strip()]
+    assert len(lines) == 1 and "Traceback" not in run.stderr
+    assert lines[0].startswith("cavein strata: error: no space left on the device") and "free space" in lines[0]
+
+
 @pytest.mark.mpi
 def test_sigterm_under_mpi_stops_every_rank_after_the_same_interval(tiny, bed_cache, tmp_path, processes):
     # The bed built serially first (the cache is shared): building it on 2 ranks took 115 s here.
