@@ -28,9 +28,11 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.signal import find_peaks
 
-from cavein.coupling.leakage.moments import CROWN_SECTORS_DEG, crown_pressure_kpa
+from cavein.coupling.leakage.moments import (CROWN_SECTORS_DEG, LEVEL_FRACTION, NOISE_WIDTHS, crown_pressure_kpa,
+                                             noise_width)
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
+from cavein.coupling.output.snapshots import read_snapshot
 from cavein.coupling.report.run_data import RunData
 from cavein.coupling.study.caves import cave_height, falling_between
 from cavein.coupling.study.impacts import impact_event
@@ -187,11 +189,12 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
     strata = run.strata
     mean_loads = series["sector_pressure_mean_kpa"]
     crown = crown_pressure_kpa(mean_loads)
-    noise = float(np.median(np.abs(np.diff(crown)))) * 1.4826 / math.sqrt(2) if crown.size > 2 else 0.0
-    cycles = arch_cycles(time, crown, max(4 * noise, 0.05 * abs(float(crown[0]))))
+    # The moment detector's own threshold: four noise widths, at least 5 % of the starting load.
+    threshold = max(NOISE_WIDTHS * noise_width(crown), LEVEL_FRACTION * abs(float(crown[0])))
+    cycles = arch_cycles(time, crown, threshold)
     heights = []
-    for t, path in run.snapshots:
-        snapshot = run.nearest_snapshot(t)
+    for _, path in run.snapshots:
+        snapshot = read_snapshot(path)
         heights.append(cave_height(snapshot.fields["porosity"], snapshot.grid, strata.tunnel_geometry, strata.opening_deg))
     d_mean = 0.5 * (strata.particles.d_min + strata.particles.d_max)
     impacts = _impacts(run, summary, folder, strata.particles.density, strata.particles.d_min)
