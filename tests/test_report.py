@@ -110,15 +110,25 @@ def test_at_rest_figure_shows_the_beds_loads_against_its_geostatic_pressure(run,
     from cavein.coupling.strata.bed import build_bed
     from cavein.coupling.strata.geostatic import at_rest_coefficient, buoyant_unit_weight, geostatic_pressure_kpa
 
-    # The run carries the loads of the bed it started from, measured at rest.
+    # The run carries the loads of the bed it started from, measured at rest, and the bed's
+    # own K from its free field, which the reference uses; Jaky's K0 is kept beside it.
     bed = build_bed(run.strata, bed_cache)
     loads, reference, numbers = at_rest_reference(run, 30.0)
     np.testing.assert_array_equal(loads, bed.sector_pressure_kpa)
     assert numbers["k0"] == pytest.approx(0.5)
+    assert numbers["k_source"] == "free field" and numbers["k"] == bed.lateral_stress_ratio
+    assert 0.2 < numbers["k"] < 1.5
     expected = geostatic_pressure_kpa(run.strata.tunnel_geometry, bed.surface,
                                       buoyant_unit_weight(bed.porosity, run.strata.particles.density),
-                                      at_rest_coefficient(30.0))
+                                      bed.lateral_stress_ratio)
     np.testing.assert_allclose(reference, expected, rtol=1e-12)
+    # A record without K (from before it was kept) falls back on Jaky's K0.
+    old = dataclasses.replace(run, bed={k: v for k, v in run.bed.items() if k != "lateral_stress_ratio"})
+    _, reference, numbers = at_rest_reference(old, 30.0)
+    assert numbers["k_source"] == "Jaky" and numbers["k"] == numbers["k0"]
+    np.testing.assert_allclose(reference, geostatic_pressure_kpa(
+        run.strata.tunnel_geometry, bed.surface, buoyant_unit_weight(bed.porosity, run.strata.particles.density),
+        at_rest_coefficient(30.0)), rtol=1e-12)
 
 
 def test_a_run_without_a_bed_record_skips_figure_6_and_says_so(run_dir, moments, tmp_path, caplog):

@@ -97,14 +97,17 @@ class RunOutputs:
         ``resume_interval`` intervals (snapshots of later intervals are dropped).
 
         ``bed`` (a :class:`cavein.coupling.strata.bed.Bed`) puts what was measured of the bed at rest
-        into the metadata as ``bed``: its key, porosity, surface (m) and sector loads (kPa).
+        into the metadata as ``bed``: its key, porosity, surface (m), sector loads (kPa) and its
+        free field's K and sigma_v / (gamma' z).
         """
         folder = pathlib.Path(folder)
         metadata = {"config": json.loads(json.dumps(asdict(config), default=str)),
                     "layer_heights_m": list(layer_heights), "software": software_versions()}
         if bed is not None:
             metadata["bed"] = {"key": bed.key, "porosity": bed.porosity, "surface_m": bed.surface,
-                               "sector_pressure_kpa": list(bed.sector_pressure_kpa)}
+                               "sector_pressure_kpa": list(bed.sector_pressure_kpa),
+                               "lateral_stress_ratio": bed.lateral_stress_ratio,
+                               "free_field_vertical_ratio": bed.free_field_vertical_ratio}
         path = folder / "series.h5"
         if resume_rows is None:
             axes = [Axis(SECTOR_AXIS, "deg", SECTOR_ANGLES), Axis(LAYER_AXIS, "m", layer_heights)]

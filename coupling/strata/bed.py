@@ -65,7 +65,8 @@ from cavein.coupling.lammps.plugin import DarcyDragFix, load_plugin
 from cavein.coupling.lammps.wall import wall_contacts
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.strata.floor_servo import raise_floor, upward_resultant
-from cavein.coupling.strata.geostatic import GRAVITY
+from cavein.coupling.strata.free_field import FreeFieldStress, measure_free_field
+from cavein.coupling.strata.geostatic import GRAVITY, buoyant_unit_weight
 from cavein.coupling.strata.packing import loose_cloud
 from cavein.coupling.strata.sectors import sector_loads
 
@@ -91,6 +92,11 @@ class Bed:
 
     ``weight`` is the disks' weight and ``buoyancy`` the upward force of the pore water on
     them; at rest the walls carry the difference (``wall_reaction``).
+
+    ``lateral_stress_ratio`` is the bed's own K = sigma_h / sigma_v and
+    ``free_field_vertical_ratio`` its sigma_v over gamma' z, both measured at rest in the free
+    field beside the tunnel (:mod:`cavein.coupling.strata.free_field`); None in a bed record
+    from before they were kept (:func:`build_bed` measures them when it reuses such a bed).
     """
 
     folder: pathlib.Path
@@ -109,6 +115,8 @@ class Bed:
     floor: float = 0.0
     replaced_weight: float = 0.0
     tunnel_uplift: float = 0.0
+    lateral_stress_ratio: float | None = None
+    free_field_vertical_ratio: float | None = None
 
     @property
     def restart(self) -> pathlib.Path:
@@ -216,7 +224,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     folder = cache / f"bed-{config.bed_key()}"
     existing = load_bed(folder)
     if existing is not None:
-        return existing
+        return existing if existing.lateral_stress_ratio is not None else _measured_at_rest(config, existing, comm)
     level_folder = cache / f"level-{config.level_key()}"
     level = _load_record(level_folder / "level.json")
     if level is None:
@@ -237,10 +245,46 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
               weight=0.0, buoyancy=0.0, wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res,
               floor=packed["floor"], replaced_weight=packed["floor_target_N_per_m"])
     bed = bring_to_rest(config, bed, comm)
-    if rank == 0:
-        write_json_atomic(folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
-                                          for k, v in asdict(bed).items()})
+    _write_bed_record(bed, comm)
     return bed
+
+
+def _free_field(config: StrataConfig, bed: Bed, lmp, comm=None) -> FreeFieldStress | None:
+    """The free field's stress, or None (with a warning) when the box leaves none beside the
+    tunnel: such a bed is judged against Jaky's K0."""
+    try:
+        return measure_free_field(lmp, config.tunnel_geometry, config.domain.width, bed.floor, bed.surface,
+                                  config.particles.d_max,
+                                  buoyant_unit_weight(bed.porosity, config.particles.density), comm=comm)
+    except ValueError as error:
+        warnings.warn(f"no free-field K for this bed: {error}", stacklevel=3)
+        return None
+
+
+def _with_free_field(bed: Bed, free_field: FreeFieldStress | None) -> Bed:
+    if free_field is None:
+        return bed
+    return dataclasses.replace(bed, lateral_stress_ratio=free_field.lateral_ratio,
+                               free_field_vertical_ratio=free_field.vertical_over_geostatic)
+
+
+def _write_bed_record(bed: Bed, comm=None) -> None:
+    if comm is None or comm.rank == 0:
+        write_json_atomic(bed.folder / "bed.json", {k: (str(v) if isinstance(v, pathlib.Path) else v)
+                                                    for k, v in asdict(bed).items()})
+
+
+def _measured_at_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
+    """A cached bed from before the free field was measured, with it measured (on its
+    at-rest restart, a ``run 0``) and its record rewritten."""
+    lmp, _ = open_bed(config, bed, comm=comm, source="restart")
+    try:
+        measured = _with_free_field(bed, _free_field(config, bed, lmp, comm))
+    finally:
+        lmp.close()
+    if measured is not bed:
+        _write_bed_record(measured, comm)
+    return measured
 
 
 def _rest(lmp, last_step: int, piece: int, checkpoints: list[pathlib.Path], speed: float) -> None:
@@ -449,6 +493,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
             buoyancy=DarcyDragFix.attach(lmp, library, "pore_water").total_drag()[1],
             wall_reaction=wall_reaction(lmp), tunnel_uplift=upward_resultant(lmp),
             sector_pressure_kpa=tuple(float(v) for v in loads.pressure_kpa))
+        rested = _with_free_field(rested, _free_field(config, bed, lmp, comm))
     finally:
         lmp.close()
     if rank == 0:

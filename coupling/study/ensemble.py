@@ -11,7 +11,8 @@ member that fails is recorded in ``DIR/sweep.json`` while the others go on. Then
 (:mod:`cavein.coupling.report.ensemble_figures`)::
 
     at_rest        per sector mean, std, standard error and n of the bed's loads, the
-                   geostatic pressure, and the bed's criteria on the mean
+                   geostatic pressure (each bed's own K, measured in its free field; the
+                   mean over Jaky's K0 beside it), and the bed's criteria on the mean
                    (:func:`cavein.coupling.study.ensemble_stats.bed_criteria`)
     history        time, and per quantity (sector loads, crown load, inrush, the layers'
                    settlement) the median and the 10 % and 90 % points over the members
@@ -38,6 +39,7 @@ from cavein.coupling.output.atomic import atomic_path, write_json_atomic
 from cavein.coupling.output.series import read_time_series
 from cavein.coupling.report.at_rest import at_rest_reference
 from cavein.coupling.report.run_data import RunData
+from cavein.coupling.strata.geostatic import geostatic_pressure_kpa
 from cavein.coupling.study.bed_ensemble import bed_member
 from cavein.coupling.study.ensemble_stats import at_rest_statistics, bands, bed_criteria, spread
 from cavein.coupling.study.run import load_history
@@ -101,7 +103,9 @@ def run_ensemble(ensemble: Ensemble, out: pathlib.Path, *, cache: pathlib.Path |
         if rank != 0:
             return None
         record = at_rest_record(ensemble, [m.seed for m in members], np.array([m.loads_kpa for m in members]),
-                                np.array([m.geostatic_kpa for m in members]), failed)
+                                np.array([m.geostatic_kpa for m in members]), failed,
+                                jaky=np.array([m.jaky_geostatic_kpa for m in members]),
+                                lateral_ratios=[m.bed.lateral_stress_ratio for m in members])
         record["members"] = [m.to_dict() for m in members]
     else:
         run_sweep(ensemble.sweep, out, cache=cache, comm=comm, progress=progress)
@@ -125,8 +129,10 @@ def _header(ensemble: Ensemble, failed: list[dict]) -> dict:
 
 
 def at_rest_record(ensemble: Ensemble, seeds: list[int], loads: np.ndarray, geostatic: np.ndarray,
-                   failed: list[dict]) -> dict:
-    """The ``at_rest`` part (and the header) of ``ensemble.json`` from the members' loads (kPa)."""
+                   failed: list[dict], jaky: np.ndarray | None = None, lateral_ratios=None) -> dict:
+    """The ``at_rest`` part (and the header) of ``ensemble.json`` from the members' loads and
+    geostatic pressures (kPa; with each bed's own K), and, when given, the geostatic pressures
+    with Jaky's K0 (``jaky``) and each bed's K (``lateral_ratios``)."""
     record = _header(ensemble, failed)
     record["seeds"] = list(seeds)
     if not seeds:
@@ -137,7 +143,16 @@ def at_rest_record(ensemble: Ensemble, seeds: list[int], loads: np.ndarray, geos
                          "friction_angle_deg": ensemble.base.report.friction_angle_deg,
                          "members_kpa": {str(s): [float(v) for v in row] for s, row in zip(seeds, loads)},
                          "members_geostatic_kpa": {str(s): [float(v) for v in row] for s, row in zip(seeds, geostatic)}}
+    if lateral_ratios is not None:
+        ratios = [None if k is None else float(k) for k in lateral_ratios]
+        record["at_rest"]["members_lateral_stress_ratio"] = dict(zip(map(str, seeds), ratios))
+    if jaky is not None:
+        record["at_rest"]["mean_over_jaky_geostatic"] = _floats_of(stats.mean / np.asarray(jaky, dtype=float).mean(axis=0))
     return record
+
+
+def _floats_of(values) -> list[float]:
+    return [float(v) for v in values]
 
 
 def _member_states(out: pathlib.Path, ensemble: Ensemble) -> tuple[list[int], list[dict]]:
@@ -159,14 +174,19 @@ def collect(ensemble: Ensemble, out: pathlib.Path) -> dict:
     out = pathlib.Path(out)
     seeds, failed = _member_states(out, ensemble)
     friction = ensemble.base.report.friction_angle_deg
-    loads, geostatic, runs = [], [], []
+    loads, geostatic, jaky, ratios, runs = [], [], [], [], []
     for seed in seeds:
         folder = out / member_name(seed)
-        at_rest, reference, _ = at_rest_reference(RunData.open(folder), friction)
+        run = RunData.open(folder)
+        at_rest, reference, numbers = at_rest_reference(run, friction)
         loads.append(at_rest)
         geostatic.append(reference)
+        jaky.append(geostatic_pressure_kpa(run.strata.tunnel_geometry, numbers["surface"], numbers["unit_weight"],
+                                           numbers["k0"]))
+        ratios.append(numbers["k"] if numbers["k_source"] == "free field" else None)
         runs.append((read_time_series(folder / "series.h5"), json.loads((folder / "summary.json").read_text())))
-    record = at_rest_record(ensemble, seeds, np.array(loads), np.array(geostatic), failed)
+    record = at_rest_record(ensemble, seeds, np.array(loads), np.array(geostatic), failed,
+                            jaky=np.array(jaky) if seeds else None, lateral_ratios=ratios)
     if not seeds:
         record.update(history=None, moments=None, ring=None)
         return record
