@@ -265,3 +265,39 @@ def test_the_docs_mdanalysis_snippet_gives_seconds_metres_and_radii(open_run, ti
     for _, xy, radius in frames:
         assert d_min / 2 * (1 - 1e-9) <= radius.min() and radius.max() <= d_max / 2 * (1 + 1e-9)
         assert 0 <= xy[:, 0].min() and xy[:, 0].max() <= tiny.strata.domain.width
+
+
+def test_a_run_stops_after_the_interval_its_surface_layer_passes_the_settlement(open_run, tiny, bed_cache,
+                                                                                 tmp_path, monkeypatch):
+    from cavein.coupling.study.summary import _ended_by
+
+    # The tiny box's cover (40 mm) has no surface layer: its crown layer stands in for one
+    # where the stop is decided (the layers themselves are picked as always).
+    crown_as_surface = lambda height, config: height == 0.0  # noqa: E731
+    monkeypatch.setattr("cavein.coupling.leakage.run.is_surface_layer", crown_as_surface)
+    monkeypatch.setattr("cavein.coupling.study.summary.is_surface_layer", crown_as_surface)
+    _, out = open_run
+    full = read_time_series(out / "series.h5")
+    fall = np.asarray(full["layer_settlement_m"])[:, 0]
+    assert fall[-1] > 0 and np.argmax(fall >= 0.5 * fall[-1]) >= 2, fall   # it falls, over intervals
+    limit = 0.5 * fall[-1]
+    expected_row = int(np.argmax(fall >= limit))          # row 0 is t = 0, row k ends interval k
+    config = with_coupling(tiny, duration=0.1)
+    # Past the config's own check, which (rightly) finds no surface layer in the tiny box.
+    object.__setattr__(config.coupling, "stop_at_surface_settlement", limit)
+    state = run_leakage(config, tmp_path, cache=bed_cache, progress=False)
+    series = read_time_series(tmp_path / "series.h5")
+    assert state.interval == expected_row < 10 and state.surface_settled_at == pytest.approx(full["time_s"][expected_row])
+    np.testing.assert_array_equal(series["layer_settlement_m"], full["layer_settlement_m"][:expected_row + 1])
+    assert _ended_by(config, series) == "surface settlement"
+    assert _ended_by(with_coupling(tiny, duration=0.1), full) == "duration"
+    # Checkpointed where it stopped: a resume finds nothing left to run.
+    saved = json.loads((tmp_path / "checkpoint.json").read_text())
+    assert saved["interval"] == expected_row and saved["surface_settled_at"] == state.surface_settled_at
+    again = run_leakage(config, tmp_path, cache=bed_cache, progress=False, resume=True)
+    assert again.interval == expected_row and read_time_series(tmp_path / "series.h5").rows == series.rows
+
+
+def test_a_stop_at_the_surface_needs_a_surface_layer(tiny):
+    with pytest.raises(ValueError, match=r"coupling.stop_at_surface_settlement_mm needs a surface layer.*crown_depth_mm = 40"):
+        with_coupling(tiny, stop_at_surface_settlement=1e-3)

@@ -107,3 +107,56 @@ def test_regime_figure_of_two_cases(tmp_path):
              "inrush_kg_per_m": {"2": 20.0}, "impacts": [], "paper_sequence": False}]
     png = regime_figure(rows, tmp_path / "map")
     assert png.stat().st_size > 10_000 and png.with_suffix(".svg").is_file()
+
+
+def test_the_surface_settlement_of_a_run_without_a_surface_layer_comes_from_its_dumps():
+    import pathlib
+    import types
+
+    from cavein.coupling.config.study import load_study_config
+    from cavein.coupling.report.run_data import DiskFrame
+    from cavein.coupling.study.strength_map import surface_settlement_from_dumps
+
+    strata = load_study_config(pathlib.Path(__file__).resolve().parents[1] / "examples" / "model_test.toml").run.strata
+    d, ring = strata.particles.d_max, strata.tunnel_geometry
+    x, y = np.mgrid[d / 2:strata.domain.width:d, d / 3:strata.domain.height - 0.006:d].reshape(2, -1)
+    ids = np.arange(1, x.size + 1)
+    top = y > y.max() - d / 2
+    over = np.abs(x - ring.cx) < ring.radius
+    surface = top & over
+    # The surface over the tunnel sinks 3 mm by 0.2 s; one of its disks is lost at 0.3 s
+    # after falling 10 mm, and keeps that fall; the rest of the box stays.
+    frames = []
+    lost = ids[surface][0]
+    for t, fall in ((0.0, 0.0), (0.1, 0.0005), (0.2, 0.003), (0.3, 0.003)):
+        yy = y - np.where(surface, fall, 0.0)
+        yy[ids == lost] = y[ids == lost] - (0.010 if t >= 0.2 else fall)
+        keep = ids != lost if t >= 0.3 else np.ones(ids.size, bool)
+        frames.append(DiskFrame(int(t * 1e4), t, ids[keep], x[keep], yy[keep], np.full(keep.sum(), d / 2)))
+    run = types.SimpleNamespace(strata=strata, dumps=tuple((f.time_s, None) for f in frames),
+                                first_dump=lambda: frames[0],
+                                nearest_dump=lambda t: frames[int(round(t / 0.1))])
+    height, times, settlement = surface_settlement_from_dumps(run)
+    n = surface.sum()
+    assert height == 0.4 and times.tolist() == [0.0, 0.1, 0.2, 0.3]
+    np.testing.assert_allclose(settlement, [0.0, 0.0005, ((n - 1) * 0.003 + 0.010) / n, ((n - 1) * 0.003 + 0.010) / n],
+                               rtol=1e-9, atol=1e-12)
+
+
+def test_the_bond_label_reads_the_recorded_config():
+    import dataclasses
+    import json
+    import pathlib
+
+    from cavein.coupling.config.run import load_run_config
+    from cavein.coupling.study.strength_map import bond_label
+
+    base = load_run_config(pathlib.Path(__file__).resolve().parents[1] / "examples" / "model_test_table2_pa.toml")
+    recorded = json.loads(json.dumps(dataclasses.asdict(base), default=str))   # as the series keeps it
+    assert bond_label(recorded) == "36 Pa"
+    forces = dataclasses.replace(base.strata.bonds, tensile_stress=None, shear_stress=None, tensile_strength=12.1,
+                                 shear_strength=12.1)
+    recorded["strata"]["bonds"] = dataclasses.asdict(forces)
+    assert bond_label(recorded) == "12.1 N"
+    recorded["strata"]["bonds"]["enabled"] = False
+    assert bond_label(recorded) == "no bonds"

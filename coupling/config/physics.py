@@ -17,11 +17,11 @@ from typing import Any
 from cavein.coupling.config.run import CouplingSettings, RunConfig
 from cavein.coupling.config.strata import STRATA_SECTIONS
 
-#: Keys that may change on a resume: the run's length, the output and checkpoint cadence,
+#: Keys that may change on a resume: the run's length (and its stop at a surface settlement), the output and checkpoint cadence,
 #: the speed limit that only stops a run (it does not act on the disks), and when the ranks
 #: rebalance (it moves subdomain boundaries, not disks, as a change of rank count does).
 FREE_KEYS = ("coupling.duration_s", "coupling.snapshot_every", "coupling.checkpoint_every",
-             "coupling.max_speed_m_s", "coupling.balance_threshold")
+             "coupling.max_speed_m_s", "coupling.balance_threshold", "coupling.stop_at_surface_settlement_mm")
 
 
 def _sections(config: RunConfig):

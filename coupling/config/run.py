@@ -56,7 +56,9 @@ class CouplingSettings:
     volume of soil, shared by its disks (n: the porosity cell's area porosity), which adds
     the fluid-grain drag ``n gamma_w i`` per unit volume that the paper's form leaves out.
     The buoyancy ``V gamma_w`` is the same in both (:mod:`cavein.coupling.leakage.flow`).
-    ``balance_threshold``: at the end of each interval, when the rank holding the most disks
+    ``stop_at_surface_settlement``: the run ends after the interval in which the surface
+    layer (the monitoring layer at the cover's height) has settled this much (m), or at
+    ``duration`` (None: at ``duration``). ``balance_threshold``: at the end of each interval, when the rank holding the most disks
     holds more than this times the mean, LAMMPS shifts the ranks' subdomain boundaries until
     they hold about as many (``fix balance``; the cave empties part of the box).
     ``liggghts_cohesion``: cohesion energy density (J/m^3) of LIGGGHTS's sjkr cohesion
@@ -98,6 +100,9 @@ class CouplingSettings:
     contact_damping: float | None = key("contact_damping", allowed=within(0, 1, "()", "damping_mode viscous only"),
                                         default=None)
     drag_law: str = key("drag_law", None, one_of(*DRAG_LAWS), default="paper")
+    stop_at_surface_settlement: float | None = key(
+        "stop_at_surface_settlement_mm", 1e-3, above(0, "the surface layer's settlement; left out: the whole duration_s"),
+        default=None)
     balance_threshold: float = key("balance_threshold", allowed=at_least(
                                    1, "most disks on a rank over the mean; above the rank count: never"),
                                    default=1.1)
@@ -152,6 +157,14 @@ class RunConfig:
         if self.timestep > self.coupling.interval:
             raise ValueError(f"{name('interval')} = {self.coupling.interval} s is shorter than one "
                              f"timestep ({self.timestep:.3g} s)")
+        if self.coupling.stop_at_surface_settlement is not None:
+            from cavein.coupling.leakage.monitor import LAYER_HEIGHTS, is_surface_layer
+            if not any(is_surface_layer(h, self.strata) for h in LAYER_HEIGHTS):
+                raise ValueError(
+                    f"{name('stop_at_surface_settlement')} needs a surface layer: the monitoring layers lie "
+                    f"{', '.join(f'{1e3 * h:g}' for h in LAYER_HEIGHTS)} mm above the crown, and the cover "
+                    f"({toml_name(type(self.strata.tunnel), 'crown_depth')} = {1e3 * self.strata.tunnel.crown_depth:g}) "
+                    "is none of them (within d_max); leave it out")
         d_max = self.strata.particles.d_max
         pressure_cell = self.coupling.cell / self.coupling.refine
         if self.engine == "liggghts" and pressure_cell < d_max * (1 - 1e-9):

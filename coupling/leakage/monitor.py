@@ -1,7 +1,8 @@
 """Monitoring layers: tracked disks at fixed heights above the crown (the paper's Fig. 11).
 
 A layer holds the disks whose centres lie within half a largest diameter of its height
-and horizontally within the tunnel's width of its axis. Its settlement is the mean fall of
+and horizontally within the tunnel's width of its axis; the layer at the cover's height is
+the ground surface, the top row of disks there (:func:`layer_members`). Its settlement is the mean fall of
 those disks. A disk that has left (into the tunnel) keeps the fall it had when it was last
 seen, a lower bound of its true fall: dropping it from the mean instead would make a layer
 rise each time its most-fallen disks are lost. The layers, with those last elevations, are
@@ -67,20 +68,44 @@ def _allgather(comm, array):
     return array if comm is None or comm.size == 1 else np.concatenate(comm.allgather(array))
 
 
+def is_surface_layer(height: float, config: StrataConfig) -> bool:
+    """Whether the layer ``height`` (m) above the crown is the ground surface: the cover is
+    that thick, within a largest diameter (the paper's 400 mm layer over its 400 mm cover)."""
+    return abs(height - config.tunnel.crown_depth) <= config.particles.d_max
+
+
+def layer_members(x: np.ndarray, y: np.ndarray, config: StrataConfig, height: float,
+                  band: np.ndarray | None = None) -> np.ndarray:
+    """Which of the disks at ``(x, y)`` (m) form the layer ``height`` above the crown: those
+    within half a largest diameter of ``crown + max(height, d_max)``; for the surface layer
+    (:func:`is_surface_layer`) the top row, the disks within a largest diameter of the highest
+    centre over ``band`` (default: over the tunnel's width), since the surface lies under the
+    box top by the bed's own settling. Empty for a layer above the cover."""
+    ring, d_max = config.tunnel_geometry, config.particles.d_max
+    over_tunnel = np.abs(x - ring.cx) < ring.radius
+    band = over_tunnel if band is None else band
+    if is_surface_layer(height, config):
+        if not band.any():
+            return np.zeros(len(y), dtype=bool)
+        return y > y[band].max() - d_max
+    level = ring.cy + ring.radius + max(height, d_max)
+    if level > config.domain.height - d_max:
+        return np.zeros(len(y), dtype=bool)
+    return np.abs(y - level) < d_max / 2
+
+
 def pick_layers(disks: tuple[np.ndarray, np.ndarray], config: StrataConfig, comm=None,
                 heights=LAYER_HEIGHTS) -> MonitoringLayers:
     """Choose the tracked disks from this rank's ``disks``, ``(ids, xy)`` with ``xy`` in m
-    (an engine's :meth:`~cavein.coupling.engines.Engine.local_disks`; a collective call under MPI)."""
-    ring, d_max = config.tunnel_geometry, config.particles.d_max
-    crown = ring.cy + ring.radius
+    (an engine's :meth:`~cavein.coupling.engines.Engine.local_disks`; a collective call under MPI):
+    per height, the layer's disks (:func:`layer_members`) over the tunnel's width."""
+    ring = config.tunnel_geometry
     ids, xy = disks
     ids, xy = _allgather(comm, ids), _allgather(comm, xy)
+    over_tunnel = np.abs(xy[:, 0] - ring.cx) < ring.radius
     kept_heights, chosen, means, last = [], [], [], []
     for h in heights:
-        level = crown + max(h, d_max)
-        if level > config.domain.height - d_max:
-            continue
-        near = (np.abs(xy[:, 1] - level) < d_max / 2) & (np.abs(xy[:, 0] - ring.cx) < ring.radius)
+        near = layer_members(xy[:, 0], xy[:, 1], config, h) & over_tunnel
         if near.sum() == 0:
             continue
         order = np.argsort(ids[near])

@@ -29,7 +29,7 @@ from cavein.coupling.config.run import CouplingSettings, RunConfig
 from cavein.coupling.engines import open_engine
 from cavein.coupling.leakage.extrados import annulus_solid_fraction, sector_bedding, sector_pore_pressure
 from cavein.coupling.leakage.flow import cell_fields, flow_setup, seepage_factor, solve_flow
-from cavein.coupling.leakage.monitor import layer_settlement, load_layers, pick_layers, save_layers
+from cavein.coupling.leakage.monitor import is_surface_layer, layer_settlement, load_layers, pick_layers, save_layers
 from cavein.coupling.leakage.outputs import RunOutputs
 from cavein.coupling.leakage.signals import RunInterrupted, StopSignals, stopped_at_once
 from cavein.coupling.output.atomic import commit_file, restart_failed, write_json_atomic
@@ -58,6 +58,9 @@ class CouplingState:
     rows: int = 0
     inrush_before: int = 0
     annulus_at_rest: list[float] | None = None
+    surface_settled_at: float | None = None
+    """Time (s) at the end of the interval in which the surface layer passed
+    ``coupling.stop_at_surface_settlement``; the run ends there."""
 
 
 def read_checkpoint(out: pathlib.Path) -> dict:
@@ -195,7 +198,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             porosity, _ = cell_fields(setup, solid)
             _record(outputs, state, engine, loads, settlement, (porosity, 0.0),
                     _extrados(config, setup, state, solid, hydrostatic_pressure(config, setup)))
-        while state.interval < total:
+        while state.interval < total and state.surface_settled_at is None:
             if not state.opened and state.time >= config.strata.opening.open_time - 1e-12:
                 engine.open_wall()
                 state.opened = True
@@ -237,7 +240,11 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                              (porosity, flow.opening_flow_rate if rank == 0 and state.opened else 0.0),
                              _extrados(config, setup, state, solid, pressure))
             stopping = signals.stop_now()  # collective: every rank stops after the same interval
-            if stopping or state.interval % config.coupling.checkpoint_every == 0 or state.interval == total:
+            # Collective too: every rank holds the same settlements (gathered).
+            if _surface_settled(config, layers, settlement):
+                state.surface_settled_at = state.time
+            ending = state.interval == total or state.surface_settled_at is not None
+            if stopping or state.interval % config.coupling.checkpoint_every == 0 or ending:
                 _checkpoint(engine, out, state, rank, comm, layers)
             if rank == 0:
                 bar.update()
@@ -261,6 +268,16 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
             engine.close()
         finally:
             signals.uninstall()  # last: a second signal while closing still stops at once
+
+
+def _surface_settled(config: RunConfig, layers, settlement: np.ndarray) -> bool:
+    """Whether the run's stop at a surface settlement (``coupling.stop_at_surface_settlement``)
+    is reached: the surface layer has settled at least that much."""
+    limit = config.coupling.stop_at_surface_settlement
+    if limit is None:
+        return False
+    surface = [k for k, h in enumerate(layers.heights) if is_surface_layer(h, config.strata)]
+    return bool(surface) and float(settlement[surface[0]]) >= limit
 
 
 def hydrostatic_pressure(config: RunConfig, setup) -> np.ndarray:

@@ -1,7 +1,7 @@
 """Fig. 11: vertical displacement along x of the monitoring layers above the crown.
 
 A layer is picked as :func:`cavein.coupling.leakage.monitor.pick_layers` picks it (disks within half a
-largest diameter of ``crown + max(h, d_max)``), but across the whole box width rather than
+largest diameter of ``crown + max(h, d_max)``, or the top row for the surface), but across the whole box width rather than
 only over the tunnel, so the settlement trough shows its width; the band over the tunnel
 that the series' ``layer_settlement_m`` averages is shaded. Positions are those of the dump
 at the leak start and the dump nearest each moment. Disks that went into the tunnel have
@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from cavein.coupling.leakage.monitor import layer_members
 from cavein.coupling.report.run_data import DiskFrame, RunData
 from cavein.coupling.report.style import MM, Drawing, moment_colors, moment_label, subplots
 
@@ -30,10 +31,10 @@ class LayerProfile:
 
 
 def layer_ids(initial: DiskFrame, strata, height_m: float) -> np.ndarray:
-    """Indices into ``initial`` of the disks of the layer ``height_m`` above the crown."""
-    ring, d_max = strata.tunnel_geometry, strata.particles.d_max
-    level = ring.cy + ring.radius + max(height_m, d_max)
-    return np.flatnonzero(np.abs(initial.y - level) < d_max / 2)
+    """Indices into ``initial`` of the disks of the layer ``height_m`` above the crown, across
+    the box (:func:`cavein.coupling.leakage.monitor.layer_members`)."""
+    band = np.abs(initial.x - strata.tunnel_geometry.cx) < strata.tunnel_geometry.radius
+    return np.flatnonzero(layer_members(initial.x, initial.y, strata, height_m, band))
 
 
 def layer_profiles(run: RunData, moments) -> list[list[LayerProfile]]:

@@ -6,7 +6,7 @@ a case: bonds broken, inrush at 0.5, 1 and 2 s, the crown load's arch cycles and
 height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
 largest single crown sector) with each impact's duration and impulse from the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
-passed 1 mm, the 240 and 60-120 deg loads against their first interval, the ring, and the
+passed 1 mm (the surface's from the dumps for a run whose series has no surface layer), the 240 and 60-120 deg loads against their first interval, the ring, and the
 face number (:mod:`cavein.coupling.study.strength_numbers`). Units: s, kPa, kg/m, m, N.
 
 The regime of a case is read by rules stated here, not fitted:
@@ -30,6 +30,7 @@ from scipy.signal import find_peaks
 
 from cavein.coupling.leakage.moments import (CROWN_SECTORS_DEG, LEVEL_FRACTION, NOISE_WIDTHS, crown_pressure_kpa,
                                              noise_width)
+from cavein.coupling.leakage.monitor import LAYER_HEIGHTS, is_surface_layer, layer_members
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
 from cavein.coupling.output.snapshots import read_snapshot
@@ -83,13 +84,16 @@ class CaseOutcome:
     notes: list = field(default_factory=list)
 
 
-def _bond_label(config: dict) -> str:
-    bonds = config["strata"].get("bonds", {})
-    if not bonds.get("enabled", True):
+def bond_label(config: dict) -> str:
+    """The bond strength of a run's recorded config (the series' ``config``: the dataclass
+    fields, SI), as the map names it: "12.1 N" (a force per bond) or "36 Pa" (a stress over
+    the bond's section)."""
+    bonds = config["strata"]["bonds"]
+    if not bonds["enabled"]:
         return "no bonds"
-    if "tensile_strength_Pa" in bonds:
-        return f"{bonds['tensile_strength_Pa']:g} Pa"
-    return f"{bonds.get('tensile_strength_N', 36):g} N"
+    if bonds.get("tensile_stress") is not None:
+        return f"{bonds['tensile_stress']:g} Pa"
+    return f"{bonds['tensile_strength']:g} N"
 
 
 def _at(time_s: np.ndarray, values: np.ndarray, t: float) -> float | None:
@@ -98,6 +102,34 @@ def _at(time_s: np.ndarray, values: np.ndarray, t: float) -> float | None:
 
 def _ratio(last: float, first: float) -> float | None:
     return float(last / first) if first > 0 else None
+
+
+def surface_settlement_from_dumps(run: RunData) -> tuple[float, np.ndarray, np.ndarray] | None:
+    """``(height, times, settlement)`` of the surface layer (m above the crown; s; m) from the
+    run's dumps, for a run whose series has no surface layer (a run of a version that left it
+    out): the top row of disks over the tunnel in the first dump
+    (:func:`cavein.coupling.leakage.monitor.layer_members`), each disk's last seen elevation
+    as :func:`~cavein.coupling.leakage.monitor.layer_settlement` keeps it. None without a
+    surface layer or dumps. Resolution: the dumps' cadence."""
+    heights = [h for h in LAYER_HEIGHTS if is_surface_layer(h, run.strata)]
+    if not heights or not run.dumps:
+        return None
+    first = run.first_dump()
+    members = np.flatnonzero(layer_members(first.x, first.y, run.strata, heights[0])
+                             & (np.abs(first.x - run.strata.tunnel_geometry.cx) < run.strata.tunnel_geometry.radius))
+    if members.size == 0:
+        return None
+    ids, start = first.ids[members], first.y[members]
+    last = start.copy()
+    times, falls = [], []
+    for time_s, _ in run.dumps:
+        frame = run.nearest_dump(time_s)
+        where = np.minimum(np.searchsorted(frame.ids, ids), len(frame.ids) - 1)
+        seen = frame.ids[where] == ids
+        last[seen] = frame.y[where[seen]]
+        times.append(time_s)
+        falls.append(start.mean() - last.mean())
+    return heights[0], np.array(times), np.array(falls)
 
 
 def _first_pass(time_s: np.ndarray, settlement: np.ndarray, limit: float) -> float | None:
@@ -202,6 +234,10 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
     grows = bool(np.all(np.diff(peaks) > 0)) if len(peaks) >= 2 else None
     layers = {f"{h:.3f}": _first_pass(time, series["layer_settlement_m"][:, k], LAYER_PASS_M)
               for k, h in enumerate(run.layer_heights_m)}
+    if not any(is_surface_layer(h, strata) for h in run.layer_heights_m):
+        surface = surface_settlement_from_dumps(run)
+        if surface is not None:
+            layers[f"{surface[0]:.3f}"] = _first_pass(surface[1], surface[2], LAYER_PASS_M)
     first = 1 if series.rows > 1 else 0
     column = {deg: int(deg // 30) for deg in (60, 90, 120, 240)}
     side = [column[60], column[90], column[120]]
@@ -215,7 +251,7 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
                 "convergence_prototype_mm": {str(m["number"]): m.get("convergence_prototype_mm")
                                              for m in summary["key_moments"]}}
     outcome = CaseOutcome(
-        name=name or folder.name, bond=_bond_label(config), end_time_s=float(time[-1]),
+        name=name or folder.name, bond=bond_label(config), end_time_s=float(time[-1]),
         bonds_broken_at_rest=int(series["bonds_broken"][0]), bonds_broken_end=int(series["bonds_broken"][-1]),
         bonds_total=int(series["bonds_broken"][0] + series["bonds_intact"][0]),
         inrush_kg_per_m={f"{t:g}": _at(time, inrush, t) for t in INRUSH_TIMES_S},
@@ -286,11 +322,20 @@ def markdown_table(rows: list[CaseOutcome]) -> str:
 
 
 def case_face_number(folder: pathlib.Path) -> float | None:
-    """The face number of the run in ``folder`` (None for bond strengths given as stresses)."""
-    from cavein.coupling.config.run import load_run_config
+    """The face number of the run in ``folder`` (None for bond strengths given as stresses).
+    The run's config is its ``config.toml``, or the one its series recorded (a run folder
+    of a version that wrote none)."""
+    from cavein.coupling.config.run import CouplingSettings, RunConfig, load_run_config
+    from cavein.coupling.report.run_data import strata_config_from_dict
     from cavein.coupling.study.strength_numbers import face_number, face_seepage
 
-    config = load_run_config(pathlib.Path(folder) / "config.toml")
+    path = pathlib.Path(folder) / "config.toml"
+    if path.is_file():
+        config = load_run_config(path)
+    else:
+        recorded = json.loads(read_time_series(pathlib.Path(folder) / "series.h5").metadata["config"])
+        config = RunConfig(strata=strata_config_from_dict(recorded["strata"]),
+                           coupling=CouplingSettings(**recorded["coupling"]))
     bonds = config.strata.bonds
     if bonds.tensile_stress is not None or not bonds.enabled:
         return None

@@ -13,11 +13,13 @@ Examples
 """
 from __future__ import annotations
 
+import json
 import pathlib
 from dataclasses import asdict
 
 import numpy as np
 
+from cavein.coupling.leakage.monitor import is_surface_layer
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.record import software_versions
 
@@ -43,6 +45,18 @@ def hinge_order(moments: list[dict]) -> list[dict]:
                 seen.add(angle)
                 order.append({"angle_deg": float(angle), "moment": int(record["moment"])})
     return order
+
+
+def _ended_by(run, series) -> str:
+    """``"surface settlement"`` when the run stopped at ``coupling.stop_at_surface_settlement``,
+    else ``"duration"`` (its whole length, or as far as it got)."""
+    limit = run.coupling.stop_at_surface_settlement
+    heights = json.loads(series.metadata.get("layer_heights_m", "[]"))
+    surface = [k for k, h in enumerate(heights) if is_surface_layer(h, run.strata)]
+    if limit is None or not surface or series.rows == 0:
+        return "duration"
+    settled = float(np.atleast_2d(series["layer_settlement_m"])[-1, surface[0]])
+    return "surface settlement" if settled >= limit else "duration"
 
 
 def _finite(values) -> list:
@@ -81,7 +95,8 @@ def build_summary(config, series, moments, rows, ring, history, figures, animati
         "run": {"intervals": int(series.rows), "end_time_s": float(series["time_s"][-1]),
                 "coupling_interval_s": config.run.coupling.interval,
                 "timestep_s": config.run.timestep, "particle_size_check_res": strata.res,
-                "opening_deg": list(strata.opening_deg), "opened_at_s": strata.opening.open_time},
+                "opening_deg": list(strata.opening_deg), "opened_at_s": strata.opening.open_time,
+                "ended_by": _ended_by(config.run, series)},
         "key_moments": key_moments,
         "moment_notes": list(moment_notes),
         "impacts_kpa": [float(m.crown_pressure_kpa) for m in moments if m.kind == "impact"],

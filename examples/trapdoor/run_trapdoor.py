@@ -1,6 +1,6 @@
-"""The trapdoor benchmark: ``python examples/trapdoor/run_trapdoor.py [--out DIR] [--only H/B ...]``.
+"""The trapdoor benchmark: ``python examples/trapdoor/run_trapdoor.py [--out DIR] [--only H/B ...] [--settings TOML]``.
 
-Reads ``trapdoor.toml`` next to this file, runs one dry bed per H/B
+Reads ``trapdoor.toml`` next to this file (or ``--settings``: ``checks/`` holds the one-change checks), runs one dry bed per H/B
 (:func:`cavein.coupling.strata.trapdoor.lower_door`; each bed is reused from ``DIR/hb-<H/B>`` once
 built), and writes ``DIR/trapdoor.json`` (the curves, the minima, Terzaghi's K0 and K = 1
 ratios, the criteria of :func:`cavein.coupling.strata.arching.judge_minima`) and
@@ -57,8 +57,10 @@ def main(argv=None) -> int:
     parser.add_argument("--out", type=pathlib.Path, default=pathlib.Path("runs/trapdoor"))
     parser.add_argument("--only", type=float, nargs="*", default=None, help="only these H/B")
     parser.add_argument("--scale", type=float, default=1.0, help="door width factor (CI-short runs)")
+    parser.add_argument("--settings", type=pathlib.Path, default=HERE / "trapdoor.toml",
+                        help="the benchmark's settings (default: trapdoor.toml here; checks/ holds one-change checks)")
     args = parser.parse_args(argv)
-    record = run(args.out, only=args.only, scale=args.scale)
+    record = run(args.out, settings=args.settings.resolve(), only=args.only, scale=args.scale)
     for row in record["criteria"]["rows"]:
         print(f"H/B {row['depth_over_width']:.2f}: minimum {row['minimum_ratio']:.3f}, Terzaghi K=1 "
               f"{row['terzaghi_k1']:.3f}, K0 {row['terzaghi_k0']:.3f}: {'within' if row['within'] else 'outside'}")
