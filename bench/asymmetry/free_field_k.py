@@ -1,55 +1,48 @@
-"""``python free_field_k.py CONFIG SEEDS BED_CACHE [LEVEL_CACHE]``: the lateral stress ratio
-K = sigma_xx / sigma_yy of each bed at rest, measured from the contact stresses
-(``compute stress/atom``, pairs and bonds) of the disks in the free field: columns clear of
-the tunnel by ``CLEAR`` tunnel radii and of the side walls by ``WALL_CLEAR`` d_max, in depth
-bands. With a level bed (no tunnel) in LEVEL_CACHE its whole width is used too."""
-import json, sys, pathlib, types
+"""``python free_field_k.py CONFIG SEEDS BED_CACHE``: each seed's bed at rest, its free field's
+K = sigma_h / sigma_v and sigma_v / gamma' z (:mod:`cavein.coupling.strata.free_field`), over the
+whole free field and in ``BANDS`` depth bands, re-read from the bed's ``at_rest.restart``;
+one JSON line a seed, then K's mean and standard deviation over the seeds."""
+import json
+import pathlib
+import sys
+
 import numpy as np
-import cavein.coupling
+
+import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 from cavein.coupling.config.study import load_study_config
-from cavein.coupling.study.bed_ensemble import with_seed
 from cavein.coupling.strata.bed import load_bed, open_bed
+from cavein.coupling.strata.free_field import EDGE_CLEARANCE, free_field_stress
 from cavein.coupling.strata.geostatic import buoyant_unit_weight
+from cavein.coupling.study.bed_ensemble import with_seed
 
-CLEAR = 1.5        # tunnel radii from the tunnel's centre line
-WALL_CLEAR = 3.0   # d_max from each side wall
 BANDS = 4
-
-def stresses(lmp):
-    lmp.command("compute cavein_s all stress/atom NULL pair bond")
-    lmp.command("run 0")
-    n = lmp.get_natoms()
-    x = np.array(lmp.numpy.extract_atom("x")[:, :2])
-    s = np.array(lmp.numpy.extract_compute("cavein_s", 1, 2)[:, :2])  # -stress*volume: xx, yy
-    return x, -s
 
 study = load_study_config(pathlib.Path(sys.argv[1]))
 cache = pathlib.Path(sys.argv[3])
-out = []
+records = []
 for seed in [int(s) for s in sys.argv[2].split(",")]:
     strata = with_seed(study, seed).run.strata
     bed = load_bed(cache / f"bed-{strata.bed_key()}")
     lmp, _ = open_bed(strata, bed, source="restart")
-    x, s = stresses(lmp); lmp.close()
-    t = strata.tunnel_geometry
-    w = strata.domain.width; dmax = strata.particles.d_max
-    xc, yc, r = t.cx, t.cy, t.radius
-    side = (np.abs(x[:, 0] - xc) > CLEAR * r) & (x[:, 0] > WALL_CLEAR * dmax) & (x[:, 0] < w - WALL_CLEAR * dmax)
-    rows = []
-    gamma = buoyant_unit_weight(bed.porosity, strata.particles.density)
-    edges = np.linspace(bed.floor + 2 * dmax, bed.surface - 2 * dmax, BANDS + 1)
+    lmp.command("compute cavein_s all stress/atom NULL pair bond")
+    lmp.command("run 0 post no")
+    xy = np.array(lmp.numpy.extract_atom("x")[:, :2])
+    stress_volume = -np.array(lmp.numpy.extract_compute("cavein_s", 1, 2)[:, :2])
+    lmp.close()
+    args = (strata.tunnel_geometry, strata.domain.width)
+    d_max, gamma = strata.particles.d_max, buoyant_unit_weight(bed.porosity, strata.particles.density)
+    whole = free_field_stress(xy, stress_volume, *args, bed.floor, bed.surface, d_max, gamma)
+    margin = EDGE_CLEARANCE * d_max
+    edges = np.linspace(bed.floor + margin, bed.surface - margin, BANDS + 1)
+    bands = []
     for lo, hi in zip(edges[:-1], edges[1:]):
-        m = side & (x[:, 1] >= lo) & (x[:, 1] < hi)
-        area = ((w - 2 * WALL_CLEAR * dmax) - 2 * CLEAR * r) * (hi - lo)
-        depth = bed.surface - 0.5 * (lo + hi)
-        rows.append({"depth_m": depth, "disks": int(m.sum()),
-                     "K": float(s[m, 0].sum() / s[m, 1].sum()),
-                     "sigma_v_over_gamma_z": float(s[m, 1].sum() / area / (gamma * depth))})
-    m = side & (x[:, 1] > edges[0]) & (x[:, 1] < edges[-1])
-    k_all = float(s[m, 0].sum() / s[m, 1].sum())
-    rec = {"seed": seed, "K_free_field": k_all, "bands": rows,
-           "sigma_v_over_gamma_z": float(np.mean([b["sigma_v_over_gamma_z"] for b in rows]))}
-    print(json.dumps(rec), flush=True)
-    out.append(rec)
-ks = np.array([r["K_free_field"] for r in out])
-print("K over seeds: mean %.3f sd %.3f n %d" % (ks.mean(), ks.std(ddof=1) if len(ks) > 1 else 0, len(ks)))
+        # A band as a free field of its own: its floor and surface set back by the clearance.
+        band = free_field_stress(xy, stress_volume, *args, lo - margin, hi + margin, d_max, gamma)
+        bands.append({"depth_m": bed.surface - 0.5 * (lo + hi), "K": band.lateral_ratio,
+                      "sigma_v_over_gamma_z": band.vertical_over_geostatic})
+    record = {"seed": seed, "K_free_field": whole.lateral_ratio,
+              "sigma_v_over_gamma_z": whole.vertical_over_geostatic, "disks": whole.disks, "bands": bands}
+    print(json.dumps(record), flush=True)
+    records.append(record)
+ks = np.array([r["K_free_field"] for r in records])
+print("K over seeds: mean %.3f sd %.3f n %d" % (ks.mean(), ks.std(ddof=1) if len(ks) > 1 else 0.0, len(ks)))
