@@ -149,3 +149,27 @@ def test_ring_through_the_sampled_history(tiny_study, tmp_path):
     else:
         assert history["time_s"] == pytest.approx([0.0, *time[kept]][:len(history["time_s"])])
     assert set(np.round(series["time_s"], 12)) <= set(np.round([0.0, *time[kept]], 12))
+
+
+def test_the_strength_map_measures_a_real_run_and_leaves_an_unfinished_one_unjudged(tiny_study, tmp_path):
+    import shutil
+
+    from cavein.coupling.study.strength_map import REGIMES, UNFINISHED, measure_sweep
+
+    _, out = tiny_study
+    sweep = tmp_path / "sweep"
+    shutil.copytree(out, sweep / "finished")
+    shutil.copytree(out, sweep / "stopped")
+    (sweep / "stopped" / "summary.json").unlink()
+    rows = {row.name: row for row in measure_sweep(sweep)}
+    series = read_time_series(out / "series.h5")
+    summary = json.loads((out / "summary.json").read_text())
+    finished, stopped = rows["finished"], rows["stopped"]
+    # Read from the run's own records: the tiny preset has no bonds, 0.08 s, one layer.
+    assert finished.bond == "no bonds" and finished.face_number is None
+    assert finished.end_time_s == pytest.approx(float(series["time_s"][-1]))
+    assert list(finished.layer_passes_1mm_s) == ["0.000"]
+    assert finished.inrush_kg_per_m["0.5"] is None
+    assert len(finished.impacts) == len(summary["impacts_kpa"])
+    assert finished.regime in REGIMES and stopped.regime == UNFINISHED
+    assert stopped.end_time_s == finished.end_time_s and not stopped.impacts

@@ -15,7 +15,9 @@ The regime of a case is read by rules stated here, not fitted:
   ``STANDING_WINDOW_S`` and the cave (if any) is lower than the opening's chord;
 * ``blocks``: otherwise, if the soil falling at the impacts is mostly still bonded (the heaviest
   bonded cluster at least ``BLOCK_DISKS`` mean disks, or half the falling disks bonded);
-* ``grain rain``: otherwise.
+* ``grain rain``: otherwise;
+* ``unfinished``: a case without its ``summary.json`` (running, or stopped before its end),
+  whose rows are tabulated but not judged.
 """
 from __future__ import annotations
 
@@ -38,6 +40,10 @@ from cavein.coupling.report.run_data import RunData
 from cavein.coupling.study.caves import cave_height, falling_between
 from cavein.coupling.study.impacts import impact_event
 
+REGIMES = ("face stands", "blocks", "grain rain")
+"""The regimes a finished case is judged into (:func:`regime`)."""
+UNFINISHED = "unfinished"
+"""The regime of a case still running or stopped before its end (no ``summary.json``): not judged."""
 STANDING_WINDOW_S = 0.5
 STANDING_GROWTH = 0.05
 BLOCK_DISKS = 20
@@ -258,7 +264,8 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         arch_cycles=cycles, cave_height_max_m=float(max(heights, default=0.0)),
         impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
         load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
-        regime=regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean), notes=notes)
+        regime=(regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean)
+                if summary_path.is_file() else UNFINISHED), notes=notes)
     outcome.paper_checks = paper_checks(outcome)
     outcome.paper_sequence = all(outcome.paper_checks.values())
     return outcome
