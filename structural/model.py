@@ -40,8 +40,9 @@ class LoadLevel:
     """Sector earth pressures and pore pressures (Pa, 12 values each), the sector bedding
     factors (0 to 1) and optional extra nodal forces (N).
 
-    Pressures are interpolated between two levels; the bedding is the target's: a
-    moment's strata state (where the soil is gone) holds from the start of the moment.
+    Pressures are interpolated between two levels, and so is the bedding: the soil behind a
+    sector goes (or comes back) as the moment's load is applied, from the last moment's
+    equilibrium, as the strata between two key moments lose it.
     """
 
     pressure: np.ndarray
@@ -162,10 +163,16 @@ class RingModel:
             jev = self.joints.evaluate(u, state.joints)
             r += jev.residual
             K = K + jev.tangent
+        bedding_change = None
         if self.soil is not None:
-            fs, ks = self.soil.evaluate(u, target.bedding)
+            # The soil goes as the load changes: the bedding moves from the base level's to
+            # the target's with lam, so that a moment whose strata lost the soil behind some
+            # sectors is followed from the last equilibrium instead of starting from a jump.
+            fs, ks = self.soil.evaluate(u, base.bedding + lam * (target.bedding - base.bedding))
             r += fs
             K = K + ks
+            if np.any(target.bedding != base.bedding):
+                bedding_change, _ = self.soil.evaluate(u, target.bedding - base.bedding)
         p = base.pressure + lam * (target.pressure - base.pressure)
         dp = target.pressure - base.pressure
         pw = base.water + lam * (target.water - base.water)
@@ -186,6 +193,9 @@ class RingModel:
             ref = ref + target.nodal
         if base.nodal is not None:
             ref = ref - base.nodal
+        if bedding_change is not None:
+            # d(residual)/d(lam) of the springs, as a load: r = internal - load.
+            ref = ref - bedding_change
         trial = ModelState(beam.response.state, None if jev is None else jev.state)
         return Evaluation(self.TT @ r, (self.TT @ K @ self.T).tocsc(), self.TT @ ref, trial, beam, jev)
 

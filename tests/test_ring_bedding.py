@@ -96,3 +96,42 @@ def test_gone_sector_carries_nothing():
     invert = model.soil.sector == 6
     assert np.all(f[1::3][invert] == 0.0) and np.all(f[0::3][invert] == 0.0)
     assert np.abs(f[1::3][model.soil.sector == 5]).max() > 0
+
+
+def _crown_load_level(cfg, P, bedding):
+    model = RingModel(cfg)
+    nodal = np.zeros(model.mesh.n_dofs)
+    nodal[3 * model.node_nearest(0.0) + 1] = -P
+    return model, LoadLevel(np.zeros(12), nodal, None, bedding)
+
+
+def test_the_bedding_goes_with_the_load_factor_from_the_last_equilibrium():
+    base_cfg = ring(1.0)
+    g, E = base_cfg.geometry, base_cfg.lining.elastic_modulus
+    EI, R = E * g.width * g.thickness ** 3 / 12, g.centre_radius
+    cfg = ring(20 * EI / (R ** 4 * g.width * g.outer_radius / R))
+    P = 1e-4 * EI / R ** 2
+    model, first = _crown_load_level(cfg, P, np.ones(12))
+    path = follow_path(model, np.zeros(model.mesh.n_dofs), model.initial_state(), LoadLevel.uniform(0.0), first)
+    assert path.completed
+    # The next moment: the same load, the soil gone behind the invert's three sectors.
+    gone = np.ones(12)
+    gone[5:8] = 0.0
+    second = LoadLevel(np.zeros(12), first.nodal, None, gone)
+    start = model.evaluate(path.u, path.state, first, second, 0.0)
+    jump = model.evaluate(path.u, path.state, second, second, 0.0)   # the gapped bedding at once
+    # At lam = 0 the model is the last moment's: its equilibrium holds, where the gapped
+    # bedding put in at once leaves the springs' share out of balance.
+    assert np.linalg.norm(start.residual) <= 1e-4 * np.linalg.norm(jump.residual)
+    assert np.linalg.norm(jump.residual) == pytest.approx(np.linalg.norm(start.reference), rel=1e-9)
+    # The springs' change enters d(residual)/d(lam) as the load rate the arc length follows.
+    h = 1e-6
+    up = model.evaluate(path.u, path.state, first, second, 0.5 + h).residual
+    down = model.evaluate(path.u, path.state, first, second, 0.5 - h).residual
+    rate = model.evaluate(path.u, path.state, first, second, 0.5).reference
+    np.testing.assert_allclose((up - down) / (2 * h), -rate, rtol=1e-6, atol=1e-6 * np.abs(rate).max())
+    # And the end is the target's equilibrium: the elastic ring on the gapped bedding.
+    after = follow_path(model, path.u, path.state, first, second)
+    assert after.completed
+    crown = 3 * model.node_nearest(0.0) + 1
+    assert -after.u[crown] == pytest.approx(fe_crown_deflection(cfg, P, gone), rel=1e-5)
