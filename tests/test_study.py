@@ -173,3 +173,11 @@ def test_the_strength_map_measures_a_real_run_and_leaves_an_unfinished_one_unjud
     assert len(finished.impacts) == len(summary["impacts_kpa"])
     assert finished.regime in REGIMES and stopped.regime == UNFINISHED
     assert stopped.end_time_s == finished.end_time_s and not stopped.impacts
+    # The ring analysed again on the loads the run wrote, with the run's own ring config,
+    # gives the run's own ring.
+    again = {row.name: row for row in measure_sweep(sweep, ring_config=EXAMPLES / "ring" / "paper_collapse.toml")}
+    ring = again["finished"].ring
+    assert ring["collapse_moment"] == summary["ring"]["collapse_moment"]
+    assert ring["hinges_in_order"] == summary["ring"]["hinges_in_order"]
+    assert ring["convergence_prototype_mm"] == pytest.approx(
+        {str(m["number"]): m["convergence_prototype_mm"] for m in summary["key_moments"]})

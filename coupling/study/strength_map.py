@@ -39,6 +39,7 @@ from cavein.coupling.output.snapshots import read_snapshot
 from cavein.coupling.report.run_data import RunData
 from cavein.coupling.study.caves import cave_height, falling_between
 from cavein.coupling.study.impacts import impact_event
+from cavein.coupling.study.summary import hinge_order
 
 REGIMES = ("face stands", "blocks", "grain rain")
 """The regimes a finished case is judged into (:func:`regime`)."""
@@ -214,8 +215,32 @@ def _falling_at(run: RunData, t: float, density: float, drop: float) -> dict:
                 largest_falling_cluster_kg_per_m=soil.largest_cluster_kg_per_m)
 
 
-def measure_case(folder: pathlib.Path, name: str | None = None, face_number: float | None = None) -> CaseOutcome:
-    """The map's row for the run in ``folder``."""
+def ring_again(folder: pathlib.Path, ring_config: pathlib.Path) -> dict | None:
+    """The ring of the run in ``folder`` analysed again with this version's ring model, on the
+    load states the run wrote (``ring/loads.csv``) and the ring config ``ring_config``: the
+    map's ring part, or None when the run wrote no loads (a run stopped before its ring)."""
+    from cavein.structural.loads import LoadTable
+    from cavein.structural.sequence import analyse
+    from cavein.structural.tomlconfig import read_config
+
+    loads = pathlib.Path(folder) / "ring" / "loads.csv"
+    if not loads.is_file():
+        return None
+    config = read_config(ring_config)
+    result = analyse(config, LoadTable.read_csv(loads, negative_pressure=config.loading.negative_pressure))
+    analysed = [m for m in result.moments if m.analysed]
+    last = analysed[-1] if analysed else None
+    return {"collapse_moment": result.collapse_moment,
+            "collapse_reason": last.collapse_reason if last is not None and result.collapse_moment else "",
+            "hinges_in_order": hinge_order([{"moment": m.moment, "hinges": m.hinges} for m in result.moments]),
+            "convergence_prototype_mm": {str(m.moment): m.convergence_prototype_mm for m in result.moments},
+            "analysed_with": str(ring_config)}
+
+
+def measure_case(folder: pathlib.Path, name: str | None = None, face_number: float | None = None,
+                 ring_config: pathlib.Path | None = None) -> CaseOutcome:
+    """The map's row for the run in ``folder``; with ``ring_config``, its ring analysed again
+    (:func:`ring_again`) instead of read from its ``summary.json``."""
     folder = pathlib.Path(folder)
     run = RunData.open(folder)
     series = run.series
@@ -251,7 +276,9 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
     ratio_side = _ratio(mean_loads[-1, side].mean(), mean_loads[first, side].mean())
     inrush = series["inrush_mass_kg_per_m"]
     ring = summary.get("ring")
-    if ring is not None:
+    if ring_config is not None:
+        ring = ring_again(folder, ring_config)
+    elif ring is not None:
         ring = {"collapse_moment": ring.get("collapse_moment"), "collapse_reason": ring.get("collapse_reason"),
                 "hinges_in_order": ring.get("hinges_in_order"),
                 "convergence_prototype_mm": {str(m["number"]): m.get("convergence_prototype_mm")
@@ -349,21 +376,29 @@ def case_face_number(folder: pathlib.Path) -> float | None:
     return face_number(min(bonds.tensile_strength, bonds.shear_strength), face_seepage(config))
 
 
-def measure_sweep(out: pathlib.Path) -> list[CaseOutcome]:
-    """Every case folder of the sweep folder ``out`` that holds a series, by bond strength."""
+def measure_sweep(out: pathlib.Path, ring_config: pathlib.Path | None = None) -> list[CaseOutcome]:
+    """Every case folder of the sweep folder ``out`` that holds a series, by bond strength
+    (``ring_config``: each ring analysed again, :func:`ring_again`)."""
     rows = []
     for folder in sorted(p for p in pathlib.Path(out).iterdir() if (p / "series.h5").is_file()):
-        rows.append(measure_case(folder, face_number=case_face_number(folder)))
+        rows.append(measure_case(folder, face_number=case_face_number(folder), ring_config=ring_config))
     return sorted(rows, key=lambda r: (r.face_number is not None, r.face_number or 0.0))
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 1:
-        print("usage: python -m cavein.coupling.study.strength_map SWEEP_DIR", file=sys.stderr)
-        return 2
-    out = pathlib.Path(argv[0])
-    rows = measure_sweep(out)
+    import argparse
+
+    parser = argparse.ArgumentParser(prog="python -m cavein.coupling.study.strength_map",
+                                     description="the soil-strength map of a sweep folder")
+    parser.add_argument("sweep", type=pathlib.Path, help="the sweep's --out folder")
+    parser.add_argument("--ring", type=pathlib.Path, default=None,
+                        help="analyse each case's ring again with this ring config (this version's ring model) "
+                             "instead of reading its summary.json")
+    args = parser.parse_args(sys.argv[1:] if argv is None else argv)
+    if args.ring is not None and not args.ring.is_file():
+        parser.error(f"--ring {args.ring}: no such ring config")
+    out = args.sweep
+    rows = measure_sweep(out, ring_config=args.ring)
     from cavein.coupling.report.regime_figure import regime_figure
 
     cases = [asdict(r) for r in rows]
