@@ -63,7 +63,7 @@ def at_rest_figure(run: RunData, friction_angle_deg: float):
     ax.set_ylim(0.0, 1.1 * max(float(np.max(loads)), float(np.max(curve)) * (1 + TOLERANCE)))
     ax.set_xlabel("sector centre (degrees from the crown, clockwise)")
     ax.set_ylabel("normal pressure (kPa)")
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="best")
     ax.set_title(f"porosity {numbers['porosity']:.3f}, surface at {numbers['surface'] * 1e3:.1f} mm; "
                  "the pressure normal to the wall is σv cos²θ + K σv sin²θ", fontsize=9, loc="left")
     return Drawing(fig, 6, "at_rest_loads", "Earth pressure on the 12 monitoring sectors of the bed at rest, "

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from cavein.coupling.leakage.monitor import layer_members
+from cavein.coupling.leakage.monitor import is_surface_layer, layer_members
 from cavein.coupling.report.run_data import DiskFrame, RunData
 from cavein.coupling.report.style import MM, Drawing, moment_colors, moment_label, subplots
 
@@ -79,7 +79,8 @@ def monitoring_figure(run: RunData, moments):
             if lost.any():
                 ax.plot(profile.x[lost] * MM, np.full(lost.sum(), lowest * 1.1 - 0.2), "x", color=colour, ms=5)
         ax.set_ylabel("uy (mm)")
-        ax.set_title(f"layer {row[0].height_m * MM:.0f} mm above the crown ({row[0].x.size} disks; "
+        surface = ": the surface" if is_surface_layer(row[0].height_m, run.strata) else ""
+        ax.set_title(f"layer {row[0].height_m * MM:.0f} mm above the crown{surface} ({row[0].x.size} disks; "
                      "x at the bottom: lost into the tunnel)", fontsize=9, loc="left")
     axes[-1].set_xlabel("x at the leak start (mm)")
     axes[-1].set_xlim(0.0, run.strata.domain.width * MM)
