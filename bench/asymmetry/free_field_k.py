@@ -11,7 +11,7 @@ import numpy as np
 import cavein.coupling  # noqa: F401  (loads libmpi before lammps)
 from cavein.coupling.config.study import load_study_config
 from cavein.coupling.strata.bed import load_bed, open_bed
-from cavein.coupling.strata.free_field import EDGE_CLEARANCE, free_field_stress
+from cavein.coupling.strata.free_field import EDGE_CLEARANCE, disk_stresses, free_field_stress
 from cavein.coupling.strata.geostatic import buoyant_unit_weight
 from cavein.coupling.study.bed_ensemble import with_seed
 
@@ -24,10 +24,7 @@ for seed in [int(s) for s in sys.argv[2].split(",")]:
     strata = with_seed(study, seed).run.strata
     bed = load_bed(cache / f"bed-{strata.bed_key()}")
     lmp, _ = open_bed(strata, bed, source="restart")
-    lmp.command("compute cavein_s all stress/atom NULL pair bond")
-    lmp.command("run 0 post no")
-    xy = np.array(lmp.numpy.extract_atom("x")[:, :2])
-    stress_volume = -np.array(lmp.numpy.extract_compute("cavein_s", 1, 2)[:, :2])
+    xy, stress_volume = disk_stresses(lmp)
     lmp.close()
     args = (strata.tunnel_geometry, strata.domain.width)
     d_max, gamma = strata.particles.d_max, buoyant_unit_weight(bed.porosity, strata.particles.density)

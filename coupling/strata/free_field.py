@@ -79,11 +79,10 @@ def free_field_stress(positions: np.ndarray, stress_volume: np.ndarray, tunnel: 
                            disks=disks)
 
 
-def measure_free_field(lmp, tunnel: TunnelGeometry, width: float, floor: float, surface: float, d_max: float,
-                       unit_weight: float, comm=None) -> FreeFieldStress:
-    """:func:`free_field_stress` of the bed held by the LAMMPS instance ``lmp`` (run 0 on its
-    current state; collective over ``comm``, the instance's communicator, when given: every
-    rank gets the result)."""
+def disk_stresses(lmp, comm=None) -> tuple[np.ndarray, np.ndarray]:
+    """Every disk's centre (n x 2, m) and compressive stress times volume (n x 2: xx, yy)
+    from its contacts (pairs and bonds) in the LAMMPS instance ``lmp`` (run 0 on its current
+    state; gathered over ``comm``, the instance's communicator, when given)."""
     lmp.command("compute cavein_free_field all stress/atom NULL pair bond")
     lmp.command("run 0 post no")
     local = lmp.extract_setting("nlocal")
@@ -94,5 +93,12 @@ def measure_free_field(lmp, tunnel: TunnelGeometry, width: float, floor: float, 
     if comm is not None and comm.size > 1:
         positions = np.concatenate(comm.allgather(positions))
         stress_volume = np.concatenate(comm.allgather(stress_volume))
-    return free_field_stress(positions, stress_volume, tunnel, width, floor, surface, d_max, unit_weight)
+    return positions, stress_volume
 
+
+def measure_free_field(lmp, tunnel: TunnelGeometry, width: float, floor: float, surface: float, d_max: float,
+                       unit_weight: float, comm=None) -> FreeFieldStress:
+    """:func:`free_field_stress` of the bed held by the LAMMPS instance ``lmp``
+    (:func:`disk_stresses`; every rank gets the result)."""
+    positions, stress_volume = disk_stresses(lmp, comm)
+    return free_field_stress(positions, stress_volume, tunnel, width, floor, surface, d_max, unit_weight)
