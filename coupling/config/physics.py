@@ -20,7 +20,7 @@ from cavein.coupling.config.strata import STRATA_SECTIONS
 #: Keys that may change on a resume: the run's length (and its stop at a surface settlement), the output and checkpoint cadence,
 #: the speed limit that only stops a run (it does not act on the disks), and when the ranks
 #: rebalance (it moves subdomain boundaries, not disks, as a change of rank count does).
-FREE_KEYS = ("coupling.duration_s", "coupling.snapshot_every", "coupling.checkpoint_every",
+FREE_KEYS = ("coupling.duration_s", "coupling.snapshot_every", "coupling.checkpoint_every", "coupling.keep_checkpoints_every",
              "coupling.max_speed_m_s", "coupling.balance_threshold", "coupling.stop_at_surface_settlement_mm")
 
 

@@ -48,7 +48,9 @@ class CouplingSettings:
     (:mod:`cavein.coupling.leakage.flow`). ``soil``: Table 1 soil whose
     measured conductivity the bed's initial porosity maps to (Kozeny-Carman is calibrated on
     the consolidated bed's measured area porosity, converted to 3D). ``water_table``: elevation (m; None: the strata top). ``snapshot_every`` and
-    ``checkpoint_every``: in intervals. ``timestep``: None picks a fifth of sqrt(m_min/k).
+    ``checkpoint_every``: in intervals. ``keep_checkpoints_every``: the checkpoints at these
+    intervals are kept (each with its coupling state, ``checkpoint.<interval>.json``), for
+    ``cavein branch`` to start one-change checks from (None: only the last is kept). ``timestep``: None picks a fifth of sqrt(m_min/k).
     ``max_speed``: a disk faster than this stops the run as unstable (m/s).
     ``drag_law``: the seepage force on a disk: ``"paper"``, ``V gamma_w i`` (the paper's
     equation 2, the pore-pressure gradient on the disk's own volume), or ``"total"``,
@@ -89,6 +91,9 @@ class CouplingSettings:
                                     default=None)
     snapshot_every: int = key("snapshot_every", None, whole(1, note="intervals"), default=10)
     checkpoint_every: int = key("checkpoint_every", None, whole(1, note="intervals"), default=10)
+    keep_checkpoints_every: int | None = key(
+        "keep_checkpoints_every", None, whole(1, note="intervals; left out: only the last checkpoint is kept"),
+        default=None)
     flow_method: str = key("flow_method", None, one_of("direct", "amg"), default="direct")
     timestep: float | None = key("timestep_s", allowed=above(0, "left out: a fifth of sqrt(m_min/k)"), default=None)
     max_speed: float = key("max_speed_m_s", allowed=above(0), default=20.0)
@@ -127,6 +132,10 @@ class CouplingSettings:
             ("damping_mode", self.damping_mode != "viscous" or self.engine == "lammps",
              f"'local' or 'none' with {toml_name(CouplingSettings, 'engine')} = {self.engine!r} (the "
              "contact dashpot is set up for the LAMMPS engine only)"),
+            ("keep_checkpoints_every", self.keep_checkpoints_every is None
+             or self.keep_checkpoints_every % self.checkpoint_every == 0,
+             f"a multiple of {toml_name(CouplingSettings, 'checkpoint_every')} = {self.checkpoint_every} (a kept "
+             "checkpoint is one that was written)"),
         ]
         for name, ok, allowed in rules:
             if not ok:

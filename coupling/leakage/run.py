@@ -245,7 +245,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
                 state.surface_settled_at = state.time
             ending = state.interval == total or state.surface_settled_at is not None
             if stopping or state.interval % config.coupling.checkpoint_every == 0 or ending:
-                _checkpoint(engine, out, state, rank, comm, layers)
+                _checkpoint(engine, out, state, rank, comm, layers, config.coupling.keep_checkpoints_every)
             if rank == 0:
                 bar.update()
                 rate = bar.format_dict.get("rate") or 0.0
@@ -368,8 +368,12 @@ def _snapshot(engine, outputs, state, porosity, conductivity, flow, setup) -> No
                                                        head_m=head, pore_pressure_pa=pressure), contacts)
 
 
-def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm, layers) -> None:
+def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm, layers,
+                keep_every: int | None = None) -> None:
     """A restart named by its interval, then the coupling state that points at it.
+
+    The checkpoints at multiples of ``keep_every`` intervals stay, each with a copy of its
+    coupling state (``checkpoint.<interval>.json``), for ``cavein branch``.
 
     Each file is written under a temporary name, synced and renamed, and the state file is
     replaced last: a kill or a full disk at any byte leaves the previous state file, whose
@@ -390,14 +394,31 @@ def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm
         save_layers(layers, out / layers_name)
         # The checksums let --resume refuse a restart changed after it was written.
         sums = {file: file_sha256(out / file) for file in (name, layers_name)}
-        write_json_atomic(out / STATE, dict(asdict(state), restart=name, layers=layers_name, engine=engine.name,
-                                            sha256=sums))
+        record = dict(asdict(state), restart=name, layers=layers_name, engine=engine.name, sha256=sums)
+        if kept(state.interval, keep_every):
+            write_json_atomic(out / kept_state_name(state.interval), record)
+        write_json_atomic(out / STATE, record)
         for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz"),
                     *out.glob(".checkpoint.*.partial")]:
-            if old.name not in (name, layers_name):
+            if old.name not in (name, layers_name) and not _kept_file(old.name, keep_every):
                 old.unlink()
     if comm is not None:
         comm.Barrier()
+
+
+def kept(interval: int, keep_every: int | None) -> bool:
+    """Whether the checkpoint at ``interval`` is one that stays (``coupling.keep_checkpoints_every``)."""
+    return keep_every is not None and interval > 0 and interval % keep_every == 0
+
+
+def kept_state_name(interval: int) -> str:
+    return f"checkpoint.{interval}.json"
+
+
+def _kept_file(name: str, keep_every: int | None) -> bool:
+    parts = name.split(".")
+    return (len(parts) >= 3 and parts[0] == "checkpoint" and parts[1].isdigit()
+            and kept(int(parts[1]), keep_every))
 
 
 def _progress(total: int, done: int, enabled: bool):

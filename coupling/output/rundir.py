@@ -27,7 +27,7 @@ from cavein.coupling.output.record import end_session, json_document, read_recor
 
 #: What a run writes at the top of its folder, deleted by ``--force`` (names and glob
 #: patterns); inside :data:`RUN_SUBFOLDERS` only the files the run's list names.
-RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.h5.damaged", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
+RUN_OUTPUTS = ("cavein-files.txt", "series.h5", "series.h5.damaged", "series.csv", "sector_samples.h5", "checkpoint.json", "checkpoint.*.json", "checkpoint.*.restart", "checkpoint.*.layers.npz",
                ".checkpoint.*", "summary.json", "report.md", "log*.lammps", "run.json", "config.toml", "case.json")
 #: The sub-folders a run writes into: ``--force`` deletes the files of them that the run's
 #: list (:mod:`cavein.coupling.output.manifest`) names, and a sub-folder left empty.
