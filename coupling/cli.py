@@ -39,6 +39,7 @@ from cavein.coupling.output.rundir import RunFolder
 from cavein.coupling.output.series import export_csv, truncate_time_series
 from cavein.coupling.report import ring_figures
 from cavein.coupling.strata.calibrate_cli import register as register_calibrate
+from cavein.coupling.study.branch import parent_bed_folder, parent_config, plan_branch, read_branch, seed_branch
 from cavein.coupling.study.run import postprocess, run_study
 from cavein.coupling.study.ensemble import load_ensemble, run_ensemble
 from cavein.coupling.study.ensemble_stats import parse_seeds
@@ -187,10 +188,53 @@ def _run(args: argparse.Namespace) -> int:
     refuse_unsized(config.document, config.run, args.config)
     _default_out(args, args.config)
     comm = MPI.COMM_WORLD
+    if args.resume and read_branch(args.out) is not None:
+        raise ValueError(f"--resume: {args.out} is a branch of {read_branch(args.out).parent}: continue it with "
+                         f"'cavein branch PARENT {args.config} --at SECONDS --out {args.out} --resume'")
 
     def work() -> int:
         result = run_study(config, args.out, cache=args.cache, comm=comm, resume=args.resume,
                            progress=not args.quiet)
+        if result is not None:
+            _print_study(result, args.quiet)
+        return 0
+
+    return _in_run_folder(args, config.run, inline_ring_file(config.document, args.config.parent), work)
+
+
+def _branch(args: argparse.Namespace) -> int:
+    # Everything is checked before LAMMPS starts: the config, the parent, its kept checkpoint
+    # and its bed, and on --resume that the branch in --out is this one.
+    config = load_study_config(args.config)
+    refuse_unsized(config.document, config.run, args.config)
+    if not args.parent.is_dir():
+        raise ValueError(f"PARENT {args.parent} is not a folder: give the run folder to branch from")
+    if args.at < 0:
+        raise ValueError(f"--at {args.at:g} is out of range: a leakage time in s, >= 0")
+    comm = MPI.COMM_WORLD
+    branch = plan_branch(args.parent, config.run, args.at)
+    cache = parent_bed_folder(args.parent, args.cache)
+    bed_strata = parent_config(args.parent).run.strata
+    if args.out is None:
+        args.out = args.parent.parent / f"{args.parent.name}-branch-{branch.time_s:g}s"
+    existing = read_branch(args.out)
+    if args.resume:
+        if existing is None or (existing.parent, existing.interval) != (branch.parent, branch.interval):
+            raise ValueError(f"--resume: {args.out} holds no branch of {args.parent} at {branch.time_s:g} s")
+    else:
+        if args.out.exists() and any(args.out.iterdir()):
+            raise ValueError(f"--out {args.out} is not empty: a branch starts in a new folder (or pass --resume)")
+        if comm.rank == 0:
+            seed_branch(branch, args.out, parent_config(args.parent).run.steps_per_interval)
+        comm.Barrier()
+    if comm.rank == 0 and not args.quiet:
+        print(f"cavein branch: {args.parent} from {branch.time_s:g} s (interval {branch.interval}), "
+              f"changing {'; '.join(branch.changes) or 'nothing'}; outputs in {args.out}")
+    args.resume, args.force, args.cache = True, False, cache
+
+    def work() -> int:
+        result = run_study(config, args.out, cache=cache, comm=comm, resume=True, progress=not args.quiet,
+                           bed_strata=bed_strata)
         if result is not None:
             _print_study(result, args.quiet)
         return 0
@@ -383,6 +427,22 @@ def build_parser() -> argparse.ArgumentParser:
     _add_out(run, "output folder, the run directory")
     _add_leakage_options(run)
     run.set_defaults(func=_run)
+
+    branch = commands.add_parser(
+        "branch", help="a one-change check: go on from a kept checkpoint of a run with another config "
+                       "(contacts, damping) into a new folder")
+    branch.add_argument("parent", type=pathlib.Path, help="the run folder to branch from (run with "
+                        "coupling.keep_checkpoints_every)")
+    branch.add_argument("config", type=pathlib.Path, help="study config (TOML): the parent's, changed")
+    branch.add_argument("--at", type=float, required=True, metavar="SECONDS",
+                        help="leakage time to start from: the last kept checkpoint at or before it")
+    branch.add_argument("--out", type=pathlib.Path, default=None,
+                        help="output folder (default PARENT-branch-<time>s beside PARENT)")
+    branch.add_argument("--cache", type=pathlib.Path, default=None,
+                        help="the bed cache the parent ran with (default PARENT/beds)")
+    branch.add_argument("--resume", action="store_true", help="continue a stopped branch in --out")
+    _add_quiet(branch)
+    branch.set_defaults(func=_branch)
 
     report = commands.add_parser(
         "report", help="redo key moments, ring and report from the files of a run directory: "

@@ -127,13 +127,15 @@ def refuse_shorter(config: RunConfig, saved: dict, out: pathlib.Path) -> None:
 
 def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
                 comm=None, resume: bool = False, progress: bool = True, stop_after: int | None = None,
-                engine_options: dict | None = None):
+                engine_options: dict | None = None, bed_strata=None):
     """Run the coupled leakage stage into ``out``; returns the final :class:`CouplingState`.
 
     ``comm`` is an mpi4py communicator (None: serial). ``resume`` continues from the last
     checkpoint in ``out``. ``stop_after`` ends the run after that many intervals (tests).
     The DEM engine is ``config.engine``; ``engine_options`` go to its ``start`` (tests and
-    benchmarks of one engine's settings).
+    benchmarks of one engine's settings). ``bed_strata``: the strata config whose bed the
+    run starts from (None: ``config.strata``; a branch, :mod:`cavein.coupling.study.branch`,
+    goes on from its parent's bed with other contacts).
     """
     rank = 0 if comm is None else comm.rank
     out = pathlib.Path(out)
@@ -151,7 +153,7 @@ def run_leakage(config: RunConfig, out: pathlib.Path, *, cache: pathlib.Path | N
         begin_manifest(out)  # the list of the files this run writes, which --force deletes
     if comm is not None:
         comm.Barrier()
-    bed = build_bed(config.strata, cache or out / "beds", comm)
+    bed = build_bed(bed_strata or config.strata, cache or out / "beds", comm)
     setup = flow_setup(config, bed.porosity)
 
     state = CouplingState()

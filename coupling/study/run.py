@@ -131,11 +131,12 @@ def write_loads_csv(table: LoadTable, path: pathlib.Path) -> pathlib.Path:
 
 
 def run_study(config: StudyConfig, out: pathlib.Path, *, cache: pathlib.Path | None = None,
-              comm=None, resume: bool = False, progress: bool = True) -> StudyResult | None:
-    """Run the whole study; returns the result on rank 0 and None on the other ranks."""
+              comm=None, resume: bool = False, progress: bool = True, bed_strata=None) -> StudyResult | None:
+    """Run the whole study; returns the result on rank 0 and None on the other ranks.
+    ``bed_strata``: see :func:`cavein.coupling.leakage.run.run_leakage`."""
     out = pathlib.Path(out)
     started = time.perf_counter()
-    run_leakage(config.run, out, cache=cache, comm=comm, resume=resume, progress=progress)
+    run_leakage(config.run, out, cache=cache, comm=comm, resume=resume, progress=progress, bed_strata=bed_strata)
     if comm is not None and comm.rank != 0:
         return None
     return postprocess(config, out, strata_seconds=time.perf_counter() - started)
