@@ -62,6 +62,8 @@ class Impact:
     sector_peak_kpa: float
     sector_duration_s: float
     sector_impulse_kpa_s: float
+    crown_mean_before_kpa: float = math.nan  #: the load before the event (its baseline)
+    sector_before_kpa: float = math.nan
     falling_disks: int | None = None
     falling_bonded_share: float | None = None
     largest_falling_cluster_kg_per_m: float | None = None
@@ -188,7 +190,8 @@ def _impacts(run: RunData, summary: dict, folder: pathlib.Path, density: float, 
                           crown_mean_duration_s=mean_event.duration_s,
                           crown_mean_impulse_kpa_s=mean_event.impulse_kpa_s,
                           sector_deg=CROWN_SECTORS_DEG[best], sector_peak_kpa=sector.peak_kpa,
-                          sector_duration_s=sector.duration_s, sector_impulse_kpa_s=sector.impulse_kpa_s)
+                          sector_duration_s=sector.duration_s, sector_impulse_kpa_s=sector.impulse_kpa_s,
+                          crown_mean_before_kpa=mean_event.baseline_kpa, sector_before_kpa=sector.baseline_kpa)
         else:
             row = int(np.argmin(np.abs(run.time_s - t)))
             maxima = run.series["sector_pressure_max_kpa"][row, columns]
@@ -301,15 +304,21 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
 def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
     """The paper's strata sequence, point by point (issue 32's table): an early inrush, two or
     more arch cycles, the layers passing 1 mm from the crown up in order, growing crown impacts
-    of 10 kPa or more (the crown mean: what the paper draws as 'top')."""
+    of 10 kPa or more (the crown mean: what the paper draws as 'top'), and one that rises 10 kPa
+    or more above its crown sector's load before it (an impact, not a standing load)."""
     passes = [t for t in outcome.layer_passes_1mm_s.values()]
     ordered = all(t is not None for t in passes) and all(a <= b for a, b in zip(passes, passes[1:]))
     peaks = [i["crown_mean_peak_kpa"] for i in outcome.impacts]
+    # A peak on a sector that already carries most of it is a standing load, not an impact
+    # (a coarse bed's strong chain: the model test's 30 deg sector carries 12 kPa at rest).
+    rises = [i["sector_peak_kpa"] - i["sector_before_kpa"] for i in outcome.impacts
+             if math.isfinite(i.get("sector_before_kpa", math.nan))]
     return {"inrush above 0.5 kg/m within 1 s": (outcome.inrush_kg_per_m.get("1") or 0.0) > 0.5,
             "two or more arch cycles": len(outcome.arch_cycles) >= 2,
             "layers pass 1 mm in order": bool(passes) and ordered,
             "impacts grow": bool(outcome.impacts_grow),
-            "largest impact at least 10 kPa": bool(peaks) and max(peaks) >= 10.0}
+            "largest impact at least 10 kPa": bool(peaks) and max(peaks) >= 10.0,
+            "an impact rises 10 kPa or more above the load before it": bool(rises) and max(rises) >= 10.0}
 
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
@@ -336,12 +345,13 @@ def _cell(value, digits: int = 3) -> str:
 
 def markdown_table(rows: list[CaseOutcome]) -> str:
     head = ("| case | bond | end (s) | face no. | broken at rest / end (of) | inrush 0.5/1/2 s (kg/m) | arch cycles | "
-            "cave (mm) | impacts: crown mean peak / largest sector (kPa), duration (ms), impulse (Pa s), bonded share | "
+            "cave (mm) | impacts: crown mean peak / largest sector (kPa) (its load before), duration (ms), impulse (Pa s), bonded share | "
             "layers pass 1 mm (s) | 240 / 60-120 deg vs first | ring collapse | regime |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         impacts = "; ".join(
-            f"{_cell(i['crown_mean_peak_kpa'])} / {_cell(i['sector_peak_kpa'])} @{i['sector_deg']:g}, "
+            f"{_cell(i['crown_mean_peak_kpa'])} / {_cell(i['sector_peak_kpa'])} ({_cell(i.get('sector_before_kpa'))}) "
+            f"@{i['sector_deg']:g}, "
             f"{_cell(1e3 * i['sector_duration_s'] if i['sector_duration_s'] == i['sector_duration_s'] else None, 2)} ms, "
             f"{_cell(1e3 * i['sector_impulse_kpa_s'] if i['sector_impulse_kpa_s'] == i['sector_impulse_kpa_s'] else None)} Pa s, "
             f"{_cell(i.get('falling_bonded_share'), 2)}" for i in r.impacts) or "-"
