@@ -84,8 +84,11 @@ def test_regime_rules():
     strata = types.SimpleNamespace(opening_deg=(270.0, 300.0), tunnel_geometry=_ring(),
                                    particles=types.SimpleNamespace(density=2700.0))
     t = np.arange(0.0, 2.0, 0.01)
-    standing = np.minimum(t, 0.3)
+    # The opening's breach within its first intervals, then nothing: the face stands; an
+    # inrush that went on well past the breach, then stopped: the erosion stopped.
+    standing = np.minimum(t, 0.03)
     assert regime(t, standing, 0.0, [], strata, 0.004) == "face stands"
+    assert regime(t, np.minimum(t, 0.3), 0.0, [], strata, 0.004) == "erosion stops"
     eroding = t.copy()
     disk = 2700.0 * math.pi * 0.004 ** 2 / 4
 

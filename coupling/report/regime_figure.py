@@ -2,9 +2,10 @@
 
 Three panels share the bond strength axis (log, N; the face number on top): the inrush at
 the end (kg/m), the largest crown impact read both ways (the mean of the 330, 0 and 30 deg
-sectors, and the largest single crown sector, kPa) with the paper's 18.68 kPa, and the share
+sectors, and the largest single crown sector, kPa, with that sector's load before the impact)
+with the paper's 18.68 kPa, and the share
 of the falling soil still bonded. Each case's marker says its regime (``face stands``,
-``blocks``, ``grain rain``; :func:`cavein.coupling.study.strength_map.regime`); cases whose strata
+``erosion stops``, ``blocks``, ``grain rain``; :func:`cavein.coupling.study.strength_map.regime`); cases whose strata
 follow the paper's sequence are ringed.
 
 Examples
@@ -23,11 +24,12 @@ from __future__ import annotations
 import pathlib
 
 import numpy as np
+from matplotlib.ticker import FuncFormatter
 
 from cavein.coupling.report.style import subplots
 
 PAPER_THIRD_IMPACT_KPA = 18.68
-MARKERS = {"face stands": ("s", "0.35"), "blocks": ("o", "C3"), "grain rain": ("^", "C0")}
+MARKERS = {"face stands": ("s", "0.35"), "erosion stops": ("D", "C1"), "blocks": ("o", "C3"), "grain rain": ("^", "C0")}
 
 
 def _strength_n(bond: str) -> float | None:
@@ -52,8 +54,12 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
         impacts = row["impacts"]
         if impacts:
             mean_peak = max(i["crown_mean_peak_kpa"] for i in impacts)
-            sector_peak = max(i["sector_peak_kpa"] for i in impacts)
+            largest = max(impacts, key=lambda i: i["sector_peak_kpa"])
+            sector_peak = largest["sector_peak_kpa"]
             impact_ax.plot([strength, strength], [mean_peak, sector_peak], "-", color=colour, lw=1)
+            before = largest.get("sector_before_kpa")
+            if before is not None and np.isfinite(before):
+                impact_ax.plot([strength], [before], "_", color=colour, ms=14, mew=2)
             impact_ax.plot([strength], [mean_peak], marker, color=colour, ms=9, **ring)
             impact_ax.plot([strength], [sector_peak], marker, color=colour, ms=9, mfc="none")
             shares = [i.get("falling_bonded_share") for i in impacts if i.get("falling_bonded_share") is not None]
@@ -64,6 +70,10 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
     inrush_ax.plot([], [], "o", color="w", markeredgecolor="k", markeredgewidth=2.0, label="the paper's sequence")
     if drawn:
         inrush_ax.set(xscale="log", yscale="log")
+        plain = FuncFormatter(lambda value, _: f"{value:g}")
+        for axis in (inrush_ax.xaxis, inrush_ax.yaxis):
+            axis.set_major_formatter(plain)
+            axis.set_minor_formatter(plain)
     else:
         inrush_ax.text(0.5, 0.5, "no case with a bond strength in N", ha="center", transform=inrush_ax.transAxes)
     inrush_ax.set(ylabel="inrush at the end (kg/m)")
@@ -71,7 +81,8 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
     impact_ax.axhline(PAPER_THIRD_IMPACT_KPA, color="k", ls="--", lw=0.8)
     impact_ax.text(0.02, PAPER_THIRD_IMPACT_KPA, " paper, third impact", va="bottom", fontsize=8,
                    transform=impact_ax.get_yaxis_transform())
-    impact_ax.set(ylabel="largest crown impact (kPa)\nfilled: mean of 330/0/30 deg, open: one sector")
+    impact_ax.set(ylabel="largest crown impact (kPa)\nfilled: mean of 330/0/30 deg, open: one sector,\n"
+                         "dash: that sector's load before it")
     share_ax.set(xlabel="bond strength, tensile = shear (N per bond)", ylabel="falling soil still bonded",
                  ylim=(-0.05, 1.05))
     numbers = [(r["face_number"], _strength_n(r["bond"])) for r in drawn if r.get("face_number")]
@@ -79,6 +90,8 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
         ratio = float(np.median([f / s for f, s in numbers]))
         top = inrush_ax.secondary_xaxis("top", functions=(lambda s: s * ratio, lambda f: f / ratio))
         top.set_xlabel("face number: bond strength / seepage force on a face disk")
+        top.xaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
+        top.xaxis.set_minor_formatter(FuncFormatter(lambda value, _: f"{value:g}"))
     stem = pathlib.Path(stem)
     stem.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(stem.with_suffix(".png"), dpi=150)

@@ -12,7 +12,10 @@ face number (:mod:`cavein.coupling.study.strength_numbers`). Units: s, kPa, kg/m
 The regime of a case is read by rules stated here, not fitted:
 
 * ``face stands``: the inrush grew by less than ``STANDING_GROWTH`` of its total over the last
-  ``STANDING_WINDOW_S`` and the cave (if any) is lower than the opening's chord;
+  ``STANDING_WINDOW_S``, the cave (if any) is lower than the opening's chord, and the inrush
+  is at most ``BREACH_FACTOR`` times what came in by ``BREACH_S`` (the opening's own breach);
+* ``erosion stops``: as a face that stands, but more came in after the breach: the face
+  eroded for a while, then held;
 * ``blocks``: otherwise, if the soil falling at the impacts is mostly still bonded (the heaviest
   bonded cluster at least ``BLOCK_DISKS`` mean disks, or half the falling disks bonded);
 * ``grain rain``: otherwise;
@@ -41,12 +44,14 @@ from cavein.coupling.study.caves import cave_height, falling_between
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.summary import hinge_order
 
-REGIMES = ("face stands", "blocks", "grain rain")
+REGIMES = ("face stands", "erosion stops", "blocks", "grain rain")
 """The regimes a finished case is judged into (:func:`regime`)."""
 UNFINISHED = "unfinished"
 """The regime of a case still running or stopped before its end (no ``summary.json``): not judged."""
 STANDING_WINDOW_S = 0.5
 STANDING_GROWTH = 0.05
+BREACH_S = 0.05
+BREACH_FACTOR = 3.0
 BLOCK_DISKS = 20
 LAYER_PASS_M = 1e-3
 INRUSH_TIMES_S = (0.5, 1.0, 2.0)
@@ -328,7 +333,8 @@ def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, 
     recent = np.asarray(time_s) >= time_s[-1] - STANDING_WINDOW_S
     growth = float(inrush[-1] - inrush[recent][0])
     if growth <= STANDING_GROWTH * max(float(inrush[-1]), 1e-12) and cave_height_m < chord:
-        return "face stands"
+        breach = float(np.interp(BREACH_S, time_s, inrush))
+        return "face stands" if float(inrush[-1]) <= BREACH_FACTOR * max(breach, 1e-12) else "erosion stops"
     disk = strata.particles.density * math.pi * mean_diameter ** 2 / 4
     measured = [i for i in impacts if i.falling_disks]
     if measured and any(i.largest_falling_cluster_kg_per_m >= BLOCK_DISKS * disk or i.falling_bonded_share >= 0.5
