@@ -113,3 +113,18 @@ def test_model_test_variants_differ_from_the_model_test_only_in_their_bonds():
     strengths = sorted(c.config.run.strata.bonds.tensile_strength for c in load_sweep(EXAMPLES / "strength_map.toml").cases
                        if c.config.run.strata.bonds.tensile_stress is None)
     assert len(strengths) >= 10 and strengths[0] <= 0.5 and strengths[-1] >= 54
+
+
+def test_the_model_test_checks_each_change_one_thing():
+    # issue 32, point 6: each check is the model test but for its one change.
+    from cavein.coupling.config.physics import changed_physics, physics_keys
+
+    base = load_study_config(EXAMPLES / "model_test.toml")
+    expected = {"as_is": set(), "light_damping": {"coupling.damping"},
+                "soft_contacts": {"strata.contacts.kn_N_per_m", "strata.contacts.ks_N_per_m",
+                                  "strata.contacts.wall_kn_N_per_m", "strata.contacts.wall_ks_N_per_m"}}
+    for name, keys in expected.items():
+        check = load_study_config(EXAMPLES / "model_test_checks" / f"{name}.toml")
+        changed = {c.split(":")[0] for c in changed_physics(physics_keys(base.run), check.run)}
+        assert changed == keys, name
+        assert check.ring == base.ring, name
