@@ -24,7 +24,7 @@ from __future__ import annotations
 import pathlib
 
 import numpy as np
-from matplotlib.ticker import FuncFormatter
+from matplotlib.ticker import FuncFormatter, NullFormatter
 
 from cavein.coupling.report.style import subplots
 
@@ -71,9 +71,10 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
     if drawn:
         inrush_ax.set(xscale="log", yscale="log")
         plain = FuncFormatter(lambda value, _: f"{value:g}")
-        for axis in (inrush_ax.xaxis, inrush_ax.yaxis):
-            axis.set_major_formatter(plain)
-            axis.set_minor_formatter(plain)
+        inrush_ax.xaxis.set_major_formatter(plain)
+        inrush_ax.xaxis.set_minor_formatter(plain)
+        inrush_ax.yaxis.set_major_formatter(plain)
+        inrush_ax.yaxis.set_minor_formatter(NullFormatter())
     else:
         inrush_ax.text(0.5, 0.5, "no case with a bond strength in N", ha="center", transform=inrush_ax.transAxes)
     inrush_ax.set(ylabel="inrush at the end (kg/m)")
