@@ -163,3 +163,23 @@ def test_the_bond_label_reads_the_recorded_config():
     assert bond_label(recorded) == "12.1 N"
     recorded["strata"]["bonds"]["enabled"] = False
     assert bond_label(recorded) == "no bonds"
+
+
+def test_an_impact_is_a_rise_over_five_ms_not_a_standing_load_or_a_grains_blow():
+    from dataclasses import asdict
+
+    from cavein.coupling.study.strength_map import CaseOutcome, paper_checks
+
+    def outcome(*impacts):
+        return CaseOutcome(name="c", bond="9.2 N", end_time_s=2.0, bonds_broken_at_rest=0, bonds_broken_end=0,
+                           bonds_total=1, inrush_kg_per_m={"1": 4.0}, arch_cycles=[], cave_height_max_m=0.0,
+                           impacts=[asdict(i) for i in impacts], impacts_grow=False, layer_passes_1mm_s={},
+                           load_240_ratio=None, load_60_120_ratio=None, ring=None, face_number=None, regime="")
+
+    key = "an impact rises 10 kPa or more above the load before it, over 5 ms"
+    # time, crown mean peak/duration/impulse, sector, its peak, duration (s), impulse (kPa s), before
+    standing = Impact(1.5, 8.0, 0.002, 1e-4, 30.0, 19.5, 0.0016, 0.00019, sector_before_kpa=19.3)
+    blow = Impact(1.6, 7.8, 1e-4, 1e-4, 330.0, 11.8, 0.00006, 0.00048, sector_before_kpa=0.2)
+    block = Impact(1.7, 12.0, 0.01, 0.1, 0.0, 17.0, 0.010, 0.14, sector_before_kpa=3.0)
+    assert not paper_checks(outcome(standing, blow))[key]
+    assert paper_checks(outcome(standing, block))[key]

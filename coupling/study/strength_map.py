@@ -53,6 +53,7 @@ STANDING_GROWTH = 0.05
 BREACH_S = 0.05
 BREACH_FACTOR = 3.0
 BLOCK_DISKS = 20
+IMPACT_READING_S = 0.005
 LAYER_PASS_M = 1e-3
 INRUSH_TIMES_S = (0.5, 1.0, 2.0)
 
@@ -310,20 +311,23 @@ def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
     """The paper's strata sequence, point by point (issue 32's table): an early inrush, two or
     more arch cycles, the layers passing 1 mm from the crown up in order, growing crown impacts
     of 10 kPa or more (the crown mean: what the paper draws as 'top'), and one that rises 10 kPa
-    or more above its crown sector's load before it (an impact, not a standing load)."""
+    or more above its crown sector's load before it over ``IMPACT_READING_S`` (its impulse over
+    its duration or that, the longer): an impact, not a standing load or a grain's blow."""
     passes = [t for t in outcome.layer_passes_1mm_s.values()]
     ordered = all(t is not None for t in passes) and all(a <= b for a, b in zip(passes, passes[1:]))
     peaks = [i["crown_mean_peak_kpa"] for i in outcome.impacts]
     # A peak on a sector that already carries most of it is a standing load, not an impact
     # (a coarse bed's strong chain: the model test's 30 deg sector carries 12 kPa at rest).
-    rises = [i["sector_peak_kpa"] - i["sector_before_kpa"] for i in outcome.impacts
-             if math.isfinite(i.get("sector_before_kpa", math.nan))]
+    # And a grain's blow of a fraction of a millisecond is not one either: the rise is read as
+    # the impulse over at least IMPACT_READING_S.
+    rises = [i["sector_impulse_kpa_s"] / max(i["sector_duration_s"], IMPACT_READING_S) for i in outcome.impacts
+             if math.isfinite(i.get("sector_impulse_kpa_s", math.nan)) and math.isfinite(i.get("sector_duration_s", math.nan))]
     return {"inrush above 0.5 kg/m within 1 s": (outcome.inrush_kg_per_m.get("1") or 0.0) > 0.5,
             "two or more arch cycles": len(outcome.arch_cycles) >= 2,
             "layers pass 1 mm in order": bool(passes) and ordered,
             "impacts grow": bool(outcome.impacts_grow),
             "largest impact at least 10 kPa": bool(peaks) and max(peaks) >= 10.0,
-            "an impact rises 10 kPa or more above the load before it": bool(rises) and max(rises) >= 10.0}
+            "an impact rises 10 kPa or more above the load before it, over 5 ms": bool(rises) and max(rises) >= 10.0}
 
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
