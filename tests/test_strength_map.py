@@ -183,3 +183,45 @@ def test_an_impact_is_a_rise_over_five_ms_not_a_standing_load_or_a_grains_blow()
     block = Impact(1.7, 12.0, 0.01, 0.1, 0.0, 17.0, 0.010, 0.14, sector_before_kpa=3.0)
     assert not paper_checks(outcome(standing, blow))[key]
     assert paper_checks(outcome(standing, block))[key]
+
+
+def test_the_ring_points_of_the_paper_sequence():
+    from cavein.coupling.study.strength_map import _crown_and_invert_first
+
+    def ring(*hinges):
+        return {"hinges_in_order": [{"angle_deg": a, "moment": m} for a, m in hinges]}
+    # The paper's order: 12 and 168, then 80 and 304 deg.
+    assert _crown_and_invert_first(ring((12, 5), (168, 5), (80, 6), (304, 6)))
+    # The model test at 9.2 N: 236 (neither), then 304, 12 and 80, then 356; no invert hinge.
+    assert not _crown_and_invert_first(ring((236, 1), (304, 4), (12, 4), (80, 4), (356, 5)))
+    assert not _crown_and_invert_first(ring((12, 3), (80, 3), (190, 4)))
+    assert not _crown_and_invert_first(None)
+
+
+def test_the_table_against_the_paper_gives_each_point_measured_and_judged_per_run():
+    from dataclasses import asdict
+
+    from cavein.coupling.study.against_paper import table
+    from cavein.coupling.study.strength_map import CaseOutcome, paper_checks
+
+    block = Impact(1.7, 12.0, 0.01, 0.1, 0.0, 17.0, 0.010, 0.14, sector_before_kpa=3.0)
+    runs = []
+    for name, ratio in (("seed-1", 1.1), ("seed-2", 1.8)):
+        outcome = CaseOutcome(name=name, bond="9.2 N", end_time_s=2.0, bonds_broken_at_rest=0, bonds_broken_end=0,
+                              bonds_total=1, inrush_kg_per_m={"1": 4.0}, arch_cycles=[{}, {}],
+                              cave_height_max_m=0.0, impacts=[asdict(block)], impacts_grow=None,
+                              layer_passes_1mm_s={"0.000": 0.5, "0.100": 0.7}, load_240_ratio=0.6,
+                              load_60_120_ratio=ratio,
+                              ring={"collapse_moment": 5, "collapse_kind": "impact", "hinges_in_order": [
+                                  {"angle_deg": 12.0, "moment": 4}, {"angle_deg": 168.0, "moment": 4},
+                                  {"angle_deg": 80.0, "moment": 5}]},
+                              face_number=None, regime="blocks")
+        outcome.paper_checks = paper_checks(outcome)
+        runs.append(outcome)
+    lines = table(runs).splitlines()
+    assert lines[0] == "| the paper | seed-1 | seed-2 |" and len(lines) == 2 + len(runs[0].paper_checks)
+    side = next(line for line in lines if line.startswith("| 60-120 deg"))
+    assert "x 1.1: holds" in side and "x 1.8: does not hold" in side
+    assert "at most 14 kPa: holds" in next(line for line in lines if "over 5 ms" in line)
+    assert "at moment 5 (impact): holds" in lines[-1]
+    assert "12@4, 168@4, 80@5: holds" in next(line for line in lines if line.startswith("| hinges"))

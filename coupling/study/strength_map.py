@@ -292,6 +292,9 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
                 "hinges_in_order": ring.get("hinges_in_order"),
                 "convergence_prototype_mm": {str(m["number"]): m.get("convergence_prototype_mm")
                                              for m in summary["key_moments"]}}
+    if ring is not None:
+        kinds = {m["number"]: m["kind"] for m in summary.get("key_moments", [])}
+        ring["collapse_kind"] = kinds.get(ring.get("collapse_moment"))
     outcome = CaseOutcome(
         name=name or folder.name, bond=bond_label(config), end_time_s=float(time[-1]),
         bonds_broken_at_rest=int(series["bonds_broken"][0]), bonds_broken_end=int(series["bonds_broken"][-1]),
@@ -327,7 +330,31 @@ def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
             "layers pass 1 mm in order": bool(passes) and ordered,
             "impacts grow": bool(outcome.impacts_grow),
             "largest impact at least 10 kPa": bool(peaks) and max(peaks) >= 10.0,
-            "an impact rises 10 kPa or more above the load before it, over 5 ms": bool(rises) and max(rises) >= 10.0}
+            "an impact rises 10 kPa or more above the load before it, over 5 ms": bool(rises) and max(rises) >= 10.0,
+            "60-120 deg within 25 % of their first interval": outcome.load_60_120_ratio is not None
+            and abs(outcome.load_60_120_ratio - 1.0) <= 0.25,
+            "240 deg loses load": outcome.load_240_ratio is not None and outcome.load_240_ratio < 1.0,
+            "hinges at the crown and invert before the waists": _crown_and_invert_first(outcome.ring),
+            "the ring collapses at an impact": bool(outcome.ring) and outcome.ring.get("collapse_moment") is not None
+            and outcome.ring.get("collapse_kind") == "impact"}
+
+
+def _crown_and_invert_first(ring: dict | None) -> bool:
+    """Whether the ring's hinges open at the crown (0 +- 30 deg) and the invert (180 +- 30)
+    no later than the first at a waist (90 or 270 +- 30), as the paper's 12 and 168, then 80
+    and 304 deg."""
+    if not ring or not ring.get("hinges_in_order"):
+        return False
+
+    def near(angle: float, centre: float) -> bool:
+        return abs((angle - centre + 180.0) % 360.0 - 180.0) <= 30.0
+
+    def first(centres) -> int | None:
+        moments = [h["moment"] for h in ring["hinges_in_order"] if any(near(h["angle_deg"], c) for c in centres)]
+        return min(moments) if moments else None
+
+    crown, invert, waist = first((0.0,)), first((180.0,)), first((90.0, 270.0))
+    return crown is not None and invert is not None and (waist is None or max(crown, invert) <= waist)
 
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
