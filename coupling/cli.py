@@ -214,7 +214,7 @@ def _branch(args: argparse.Namespace) -> int:
     comm = MPI.COMM_WORLD
     branch = plan_branch(args.parent, config.run, args.at)
     cache = parent_bed_folder(args.parent, args.cache)
-    bed_strata = parent_config(args.parent).run.strata
+    bed_strata = parent_config(args.parent).strata
     if args.out is None:
         args.out = args.parent.parent / f"{args.parent.name}-branch-{branch.time_s:g}s"
     existing = read_branch(args.out)
@@ -225,7 +225,7 @@ def _branch(args: argparse.Namespace) -> int:
         if args.out.exists() and any(args.out.iterdir()):
             raise ValueError(f"--out {args.out} is not empty: a branch starts in a new folder (or pass --resume)")
         if comm.rank == 0:
-            seed_branch(branch, args.out, parent_config(args.parent).run.steps_per_interval)
+            seed_branch(branch, args.out, parent_config(args.parent).steps_per_interval)
         comm.Barrier()
     if comm.rank == 0 and not args.quiet:
         print(f"cavein branch: {args.parent} from {branch.time_s:g} s (interval {branch.interval}), "

@@ -117,3 +117,19 @@ def test_a_branch_refuses_what_it_cannot_change_before_any_work(parent, bed_cach
                      *([] if "--cache" in argv else ["--cache", str(bed_cache)])]) == 2
         assert re.search(message, capsys.readouterr().err), message
         assert not (tmp_path / "b").exists()
+
+
+def test_a_member_of_a_sweep_branches_from_its_summary_config(parent, tmp_path):
+    # Sweep and ensemble members have no run.json: the config is their summary.json's.
+    import shutil
+
+    from cavein.coupling.study.branch import plan_branch
+
+    run, config = parent
+    member = tmp_path / "seed-1"
+    shutil.copytree(run, member, ignore=shutil.ignore_patterns("run.json", "beds"))
+    branch = plan_branch(member, load_run_config(_tiny_file(tmp_path / "more.toml", damping=0.5)), 0.07)
+    assert branch.interval == 5 and branch.changes == ("strata.contacts.damping: 0.2 -> 0.5",)
+    (member / "summary.json").unlink()
+    with pytest.raises(ValueError, match="neither run.json nor summary.json"):
+        plan_branch(member, load_run_config(config), 0.07)

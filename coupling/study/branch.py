@@ -29,8 +29,7 @@ import shutil
 from dataclasses import asdict, dataclass
 
 from cavein.coupling.config.physics import FREE_KEYS, changed_physics, physics_keys
-from cavein.coupling.config.run import RunConfig
-from cavein.coupling.config.study import StudyConfig, study_config_from_toml
+from cavein.coupling.config.run import RunConfig, run_config_from_toml
 from cavein.coupling.leakage.run import STATE, read_checkpoint
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.record import read_record
@@ -53,21 +52,28 @@ class Branch:
     changes: tuple[str, ...]
 
 
-def parent_config(parent: pathlib.Path) -> StudyConfig:
-    """The study config recorded in ``parent/run.json``."""
+def parent_config(parent: pathlib.Path) -> RunConfig:
+    """The run config of ``parent``: the one its ``run.json`` records (``cavein run``), or its
+    ``summary.json``'s (a member of a sweep or ensemble, which has no run.json)."""
+    parent = pathlib.Path(parent)
     record = read_record(parent)
+    source = parent / "run.json"
     if record is None:
-        raise ValueError(f"{parent} holds no run.json: not a run folder cavein can branch from")
+        source = parent / "summary.json"
+        if not source.is_file():
+            raise ValueError(f"{parent} holds neither run.json nor summary.json: not a finished run folder "
+                             "cavein can branch from")
+        record = json.loads(source.read_text())
     try:
-        return study_config_from_toml(record["config"])
-    except ValueError as error:
-        raise ValueError(f"{parent / 'run.json'}: the recorded config: {error}") from error
+        return run_config_from_toml(record["config"])
+    except (ValueError, KeyError, TypeError) as error:
+        raise ValueError(f"{source}: the recorded config: {error}") from error
 
 
 def kept_checkpoints(parent: pathlib.Path) -> dict[int, float]:
     """The kept checkpoints of ``parent``: interval -> leakage time (s), counted in whole
     coupling intervals as the user gives times (the steps' sum falls a rounding short)."""
-    interval_s = parent_config(parent).run.coupling.interval
+    interval_s = parent_config(parent).coupling.interval
     kept = {}
     for path in pathlib.Path(parent).glob("checkpoint.*.json"):
         match = _KEPT.fullmatch(path.name)
@@ -89,7 +95,7 @@ def plan_branch(parent: pathlib.Path, config: RunConfig, at_s: float) -> Branch:
         raise ValueError(f"--at {at_s:g} s is before the first kept checkpoint of {parent} "
                          f"({min(kept.values()):g} s); kept: {_times(kept)}")
     interval = before[-1]
-    recorded = physics_keys(parent_config(parent).run)
+    recorded = physics_keys(parent_config(parent))
     changes = changed_physics(recorded, config)
     fixed = [c for c in changes if not any(c.split(":")[0] == k or (k.endswith(".") and c.startswith(k))
                                            for k in BRANCH_KEYS)]
@@ -109,7 +115,7 @@ def _times(kept: dict[int, float]) -> str:
 def parent_bed_folder(parent: pathlib.Path, cache: pathlib.Path | None) -> pathlib.Path:
     """The cache holding ``parent``'s bed: ``cache``, or ``parent/beds``; a ValueError if the
     bed is not there (rebuilding it would take longer than most branches run)."""
-    strata = parent_config(parent).run.strata
+    strata = parent_config(parent).strata
     cache = pathlib.Path(cache) if cache is not None else pathlib.Path(parent) / "beds"
     if load_bed(cache / f"bed-{strata.bed_key()}") is None:
         raise ValueError(f"the bed {parent} ran on (bed-{strata.bed_key()}) is not in {cache}: give "
