@@ -224,6 +224,7 @@ def _branch(args: argparse.Namespace) -> int:
     else:
         if args.out.exists() and any(args.out.iterdir()):
             raise ValueError(f"--out {args.out} is not empty: a branch starts in a new folder (or pass --resume)")
+        comm.Barrier()  # every rank has looked at --out before rank 0 fills it
         if comm.rank == 0:
             seed_branch(branch, args.out, parent_config(args.parent).steps_per_interval)
         comm.Barrier()
