@@ -44,3 +44,15 @@ def test_readings_pick_the_largest_crown_sector_and_the_load_before_it():
     assert r.sector_sampled_kpa == pytest.approx(18.0, rel=1e-3)
     # Over 10 ms the blow adds its impulse over the window to the steady load.
     assert r.sector_running_mean_kpa[3] == pytest.approx(12.0 + 6.0 * 2 * 0.002 / (np.pi * 0.01), rel=0.01)
+
+
+def test_the_largest_rise_is_over_the_load_at_the_start_and_ignores_blows():
+    from cavein.coupling.study.impact_sampling import largest_rise
+
+    loads = np.zeros((T.size, 12))
+    loads[:, 1] = 12.0 + half_sine(8.0, 0.0005, 0.15)   # 30 deg: steady, and a 0.5 ms blow
+    loads[:, 0] = 3.0 + half_sine(10.0, 0.04, 0.25)     # 0 deg: a block's 40 ms push
+    rise, when, deg = largest_rise(T, loads, 0.1, 0.35)
+    assert deg == 0.0 and when == pytest.approx(0.25, abs=1e-3)
+    x = np.pi * 0.005 / (2 * 0.04)
+    assert rise == pytest.approx(10.0 * np.sin(x) / x, rel=0.01)

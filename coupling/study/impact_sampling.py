@@ -106,6 +106,29 @@ def readings(time_s, sector_kpa, impact_times_s, interval_s: float) -> list[Impa
     return found
 
 
+def largest_rise(time_s, sector_kpa, start_s: float, end_s: float, window_s: float = 0.005) -> tuple[float, float, float]:
+    """The largest rise of a crown sector's running mean over ``window_s`` above its load at
+    ``start_s`` (the mean over the window before it), between ``start_s`` and ``end_s``, with
+    no moment detector in between: ``(rise kPa, time s, sector deg)``. For comparing branches
+    from one checkpoint (``cavein branch``)."""
+    t, loads = np.asarray(time_s, float), np.asarray(sector_kpa, float)
+    step = float(np.median(np.diff(t)))
+    width = max(1, int(round(window_s / step)))
+    before = (t > start_s - window_s) & (t <= start_s)
+    inside = (t > start_s) & (t <= end_s)
+    best = (-np.inf, float("nan"), float("nan"))
+    for deg in CROWN_SECTORS_DEG:
+        p = loads[:, int(round(deg / 30.0)) % 12]
+        mean = np.convolve(p, np.ones(width) / width, mode="same")
+        if not before.any() or not inside.any():
+            continue
+        rise = mean[inside] - float(p[before].mean())
+        k = int(np.argmax(rise))
+        if rise[k] > best[0]:
+            best = (float(rise[k]), float(t[inside][k]), deg)
+    return best
+
+
 def run_readings(folder: pathlib.Path) -> list[ImpactReadings]:
     """:func:`readings` for the impacts of the run in ``folder`` (its summary.json and
     sector_samples.h5)."""
