@@ -8,7 +8,7 @@ peak of the running mean over windows of 1 to 20 ms, and the expected largest va
 samples taken every 1 to 20 ms (averaged over where the first sample falls): a falling block
 keeps its peak under both, a grain's blow does not (kPa and s throughout).
 
-    python -m cavein.coupling.study.impact_sampling RUN_DIR [RUN_DIR ...] [--out FILE.json]
+    python -m cavein.coupling.study.impact_sampling RUN_DIR [RUN_DIR ...] [--out FILE.json] [--rise START_S END_S]
 
 prints the table of the largest crown sector's readings (and writes every reading to FILE).
 
@@ -158,7 +158,18 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m cavein.coupling.study.impact_sampling", description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", nargs="+", type=pathlib.Path, help="run folders (summary.json, sector_samples.h5)")
     parser.add_argument("--out", type=pathlib.Path, default=None, help="JSON file for every reading")
+    parser.add_argument("--rise", nargs=2, type=float, metavar=("START_S", "END_S"), default=None,
+                        help="also the largest 5 and 20 ms rise of a crown sector between these times above "
+                             "its load at START_S (branches from one checkpoint)")
     args = parser.parse_args(argv)
+    if args.rise is not None:
+        from cavein.coupling.output.series import read_time_series
+        for folder in args.runs:
+            samples = read_time_series(folder / "sector_samples.h5")
+            for window in (0.005, 0.02):
+                rise, when, deg = largest_rise(samples["sample_time_s"], samples["sector_pressure_samples_kpa"],
+                                               *args.rise, window_s=window)
+                print(f"{folder.name}: largest {1e3 * window:g} ms rise {rise:.3g} kPa at {when:.3f} s, {deg:g} deg")
     rows = [(folder.name, r) for folder in args.runs for r in run_readings(folder)]
     if args.out is not None:
         args.out.write_text(json.dumps({"windows_s": WINDOWS_S, "impacts": [
