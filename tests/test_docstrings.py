@@ -13,7 +13,7 @@ MODULES = ["cavein.coupling." + m for m in (
     "leakage.monitor", "leakage.extrados", "strata.packing", "strata.sectors", "strata.geostatic",
     "strata.floor_servo", "strata.creep",
     "study.summary", "study.sweep", "report.sweep_figure", "report.style", "study.ensemble_stats",
-    "strata.arching", "study.impacts", "study.caves", "study.strength_numbers", "report.regime_figure")]
+    "strata.arching", "study.impacts", "study.caves", "study.strength_numbers", "report.regime_figure", "study.impact_sampling")]
 MODULES += ["cavein", "cavein.rundir", "cavein.study", "cavein.lammps_plugin", "cavein.coupling.lammps.about"]
 MODULES += ["cavein.structural"] + ["cavein.structural." + m for m in (
     "angles", "tomlio", "config", "materials", "section", "mesh", "beam", "loads", "pressure", "soil", "joint", "model",
