@@ -133,3 +133,36 @@ def test_a_member_of_a_sweep_branches_from_its_summary_config(parent, tmp_path):
     (member / "summary.json").unlink()
     with pytest.raises(ValueError, match="neither run.json nor summary.json"):
         plan_branch(member, load_run_config(config), 0.07)
+
+
+def test_the_parents_bed_is_found_in_its_own_cache_or_the_sweeps(parent, bed_cache, tmp_path):
+    import shutil
+
+    from cavein.coupling.study.branch import parent_bed_folder, parent_config
+
+    run, _ = parent
+    key = f"bed-{parent_config(run).strata.bed_key()}"
+    sweep = tmp_path / "sweep"
+    shutil.copytree(bed_cache / key, sweep / "beds" / key)
+    member = sweep / "case"
+    member.mkdir()
+    shutil.copy(run / "summary.json", member / "summary.json")
+    assert parent_bed_folder(member, None) == sweep / "beds"
+    assert parent_bed_folder(member, bed_cache) == bed_cache
+    alone = tmp_path / "elsewhere" / "case"
+    alone.mkdir(parents=True)
+    shutil.copy(run / "summary.json", alone / "summary.json")
+    with pytest.raises(ValueError, match=r"is not in .*elsewhere/case/beds or .*elsewhere/beds: give --cache"):
+        parent_bed_folder(alone, None)
+
+
+def test_a_resume_that_keeps_fewer_checkpoints_removes_the_others_whole(tiny, bed_cache, tmp_path):
+    config = with_coupling(tiny, duration=4 * tiny.coupling.interval, checkpoint_every=1, keep_checkpoints_every=1)
+    out = tmp_path / "run"
+    run_leakage(config, out, cache=bed_cache, progress=False)
+    assert len(list(out.glob("checkpoint.*.json"))) == 4
+    run_leakage(with_coupling(config, duration=6 * tiny.coupling.interval, keep_checkpoints_every=2), out,
+                cache=bed_cache, progress=False, resume=True)
+    kept = sorted(int(p.name.split(".")[1]) for p in out.glob("checkpoint.*.json"))
+    assert kept == [2, 4, 6]
+    assert sorted(int(p.name.split(".")[1]) for p in out.glob("checkpoint.*.restart")) == [2, 4, 6]

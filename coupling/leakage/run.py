@@ -401,7 +401,7 @@ def _checkpoint(engine, out: pathlib.Path, state: CouplingState, rank: int, comm
             write_json_atomic(out / kept_state_name(state.interval), record)
         write_json_atomic(out / STATE, record)
         for old in [*out.glob("checkpoint.*.restart"), *out.glob("checkpoint.*.layers.npz"),
-                    *out.glob(".checkpoint.*.partial")]:
+                    *out.glob("checkpoint.*.json"), *out.glob(".checkpoint.*.partial")]:
             if old.name not in (name, layers_name) and not _kept_file(old.name, keep_every):
                 old.unlink()
     if comm is not None:

@@ -74,10 +74,10 @@ def kept_checkpoints(parent: pathlib.Path) -> dict[int, float]:
     """The kept checkpoints of ``parent``: interval -> leakage time (s), counted in whole
     coupling intervals as the user gives times (the steps' sum falls a rounding short)."""
     interval_s = parent_config(parent).coupling.interval
-    kept = {}
-    for path in pathlib.Path(parent).glob("checkpoint.*.json"):
+    parent, kept = pathlib.Path(parent), {}
+    for path in parent.glob("checkpoint.*.json"):
         match = _KEPT.fullmatch(path.name)
-        if match:
+        if match and (parent / f"checkpoint.{match.group(1)}.restart").is_file():
             kept[int(match.group(1))] = round(int(match.group(1)) * interval_s, 12)
     return dict(sorted(kept.items()))
 
@@ -113,14 +113,17 @@ def _times(kept: dict[int, float]) -> str:
 
 
 def parent_bed_folder(parent: pathlib.Path, cache: pathlib.Path | None) -> pathlib.Path:
-    """The cache holding ``parent``'s bed: ``cache``, or ``parent/beds``; a ValueError if the
-    bed is not there (rebuilding it would take longer than most branches run)."""
-    strata = parent_config(parent).strata
-    cache = pathlib.Path(cache) if cache is not None else pathlib.Path(parent) / "beds"
-    if load_bed(cache / f"bed-{strata.bed_key()}") is None:
-        raise ValueError(f"the bed {parent} ran on (bed-{strata.bed_key()}) is not in {cache}: give "
-                         "--cache, the bed cache the parent ran with")
-    return cache
+    """The cache holding ``parent``'s bed: ``cache``, or else ``parent/beds`` (a ``cavein run``)
+    or the folder beside it (a sweep's or ensemble's shared ``beds``); a ValueError if the bed
+    is not there (rebuilding it would take longer than most branches run)."""
+    parent = pathlib.Path(parent)
+    key = f"bed-{parent_config(parent).strata.bed_key()}"
+    places = [pathlib.Path(cache)] if cache is not None else [parent / "beds", parent.parent / "beds"]
+    for place in places:
+        if load_bed(place / key) is not None:
+            return place
+    raise ValueError(f"the bed {parent} ran on ({key}) is not in {' or '.join(map(str, places))}: give "
+                     "--cache, the bed cache the parent ran with")
 
 
 def seed_branch(branch: Branch, out: pathlib.Path, steps_per_interval: int) -> None:
