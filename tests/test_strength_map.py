@@ -201,6 +201,8 @@ def test_the_ring_points_of_the_paper_sequence():
 def test_the_table_against_the_paper_gives_each_point_measured_and_judged_per_run():
     from dataclasses import asdict
 
+    import dataclasses
+
     from cavein.coupling.study.against_paper import table
     from cavein.coupling.study.strength_map import CaseOutcome, paper_checks
 
@@ -224,4 +226,9 @@ def test_the_table_against_the_paper_gives_each_point_measured_and_judged_per_ru
     assert "x 1.1: holds" in side and "x 1.8: does not hold" in side
     assert "at most 14 kPa: holds" in next(line for line in lines if "over 5 ms" in line)
     assert "at moment 5 (impact): holds" in lines[-1]
+    assert "4 kg/m at 1 s: holds" in lines[2]
+    # A run that reached the surface before 1 s is judged on its inrush at 0.5 s.
+    early = dataclasses.replace(runs[0], inrush_kg_per_m={"0.5": 2.0, "1": None})
+    assert paper_checks(early)["inrush above 0.5 kg/m within 1 s"]
+    assert "2 kg/m at 0.5 s: holds" in table([dataclasses.replace(early, paper_checks=paper_checks(early))]).splitlines()[2]
     assert "12@4, 168@4, 80@5: holds" in next(line for line in lines if line.startswith("| hinges"))

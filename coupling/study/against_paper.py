@@ -31,7 +31,9 @@ def measured(outcome: CaseOutcome) -> dict[str, str]:
     hinges = ", ".join(f"{h['angle_deg']:g}@{h['moment']}" for h in ring.get("hinges_in_order") or [])
     collapse = ring.get("collapse_moment")
     return {
-        "inrush above 0.5 kg/m within 1 s": f"{_f(outcome.inrush_kg_per_m.get('1'))} kg/m at 1 s",
+        "inrush above 0.5 kg/m within 1 s": " and ".join(
+            f"{_f(outcome.inrush_kg_per_m.get(k))} kg/m at {k} s" for k in ("0.5", "1")
+            if outcome.inrush_kg_per_m.get(k) is not None) or "none",
         "two or more arch cycles": f"{len(outcome.arch_cycles)} cycles",
         "layers pass 1 mm in order": f"at {layers} s" if layers else "none",
         "impacts grow": "crown mean " + (", ".join(_f(i["crown_mean_peak_kpa"]) for i in impacts) or "none") + " kPa",

@@ -325,7 +325,9 @@ def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
     # the impulse over at least IMPACT_READING_S.
     rises = [i["sector_impulse_kpa_s"] / max(i["sector_duration_s"], IMPACT_READING_S) for i in outcome.impacts
              if math.isfinite(i.get("sector_impulse_kpa_s", math.nan)) and math.isfinite(i.get("sector_duration_s", math.nan))]
-    return {"inrush above 0.5 kg/m within 1 s": (outcome.inrush_kg_per_m.get("1") or 0.0) > 0.5,
+    # Within 1 s: at 0.5 s or at 1 s (a run that reached its surface earlier has no 1 s value).
+    early = [outcome.inrush_kg_per_m.get(k) or 0.0 for k in ("0.5", "1")]
+    return {"inrush above 0.5 kg/m within 1 s": max(early) > 0.5,
             "two or more arch cycles": len(outcome.arch_cycles) >= 2,
             "layers pass 1 mm in order": bool(passes) and ordered,
             "impacts grow": bool(outcome.impacts_grow),
