@@ -36,9 +36,10 @@ def measured(outcome: CaseOutcome) -> dict[str, str]:
             if outcome.inrush_kg_per_m.get(k) is not None) or "none",
         "two or more arch cycles": f"{len(outcome.arch_cycles)} cycles",
         "layers pass 1 mm in order": f"at {layers} s" if layers else "none",
-        "impacts grow": "crown mean " + (", ".join(_f(i["crown_mean_peak_kpa"]) for i in impacts) or "none") + " kPa",
-        "largest impact at least 10 kPa": (f"{_f(max(i['crown_mean_peak_kpa'] for i in impacts))} kPa crown mean, "
-                                           f"{_f(max(i['sector_peak_kpa'] for i in impacts))} kPa one sector")
+        "impacts grow": "largest crown sector " + (", ".join(_f(i["sector_peak_kpa"]) for i in impacts) or "none")
+        + " kPa",
+        "largest impact at least 10 kPa": (f"{_f(max(i['sector_peak_kpa'] for i in impacts))} kPa one sector "
+                                           f"({_f(max(i['crown_mean_peak_kpa'] for i in impacts))} crown mean)")
         if impacts else "none",
         "an impact rises 10 kPa or more above the load before it, over 5 ms":
             f"at most {_f(max(rises))} kPa" if rises else "none",

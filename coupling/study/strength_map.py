@@ -270,7 +270,9 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         heights.append(cave_height(snapshot.fields["porosity"], snapshot.grid, strata.tunnel_geometry, strata.opening_deg))
     d_mean = 0.5 * (strata.particles.d_min + strata.particles.d_max)
     impacts = _impacts(run, summary, folder, strata.particles.density, strata.particles.d_min)
-    peaks = [i.crown_mean_peak_kpa for i in impacts]
+    # The paper's 18.68 kPa is one sector's peak (its Fig. 12a draws 0, 30 and 330 deg apart):
+    # growth and size are read on the largest crown sector of each impact.
+    peaks = [i.sector_peak_kpa for i in impacts]
     grows = bool(np.all(np.diff(peaks) > 0)) if len(peaks) >= 2 else None
     layers = {f"{h:.3f}": _first_pass(time, series["layer_settlement_m"][:, k], LAYER_PASS_M)
               for k, h in enumerate(run.layer_heights_m)}
@@ -313,12 +315,12 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
 def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
     """The paper's strata sequence, point by point (issue 32's table): an early inrush, two or
     more arch cycles, the layers passing 1 mm from the crown up in order, growing crown impacts
-    of 10 kPa or more (the crown mean: what the paper draws as 'top'), and one that rises 10 kPa
+    of 10 kPa or more (the largest crown sector's peak, as the paper's 18.68 kPa), and one that rises 10 kPa
     or more above its crown sector's load before it over ``IMPACT_READING_S`` (its impulse over
     its duration or that, the longer): an impact, not a standing load or a grain's blow."""
     passes = [t for t in outcome.layer_passes_1mm_s.values()]
     ordered = all(t is not None for t in passes) and all(a <= b for a, b in zip(passes, passes[1:]))
-    peaks = [i["crown_mean_peak_kpa"] for i in outcome.impacts]
+    peaks = [i["sector_peak_kpa"] for i in outcome.impacts]
     # A peak on a sector that already carries most of it is a standing load, not an impact
     # (a coarse bed's strong chain: the model test's 30 deg sector carries 12 kPa at rest).
     # And a grain's blow of a fraction of a millisecond is not one either: the rise is read as
