@@ -30,7 +30,7 @@ from dataclasses import asdict, dataclass
 
 from cavein.coupling.config.physics import FREE_KEYS, changed_physics, physics_keys
 from cavein.coupling.config.run import RunConfig, run_config_from_toml
-from cavein.coupling.leakage.run import STATE, read_checkpoint
+from cavein.coupling.leakage.run import STATE, kept_state_name, read_checkpoint
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.record import read_record
 from cavein.coupling.strata.bed import load_bed
@@ -133,7 +133,7 @@ def seed_branch(branch: Branch, out: pathlib.Path, steps_per_interval: int) -> N
     interval's again)."""
     parent, out = pathlib.Path(branch.parent), pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    record = json.loads((parent / f"checkpoint.{branch.interval}.json").read_text())
+    record = json.loads((parent / kept_state_name(branch.interval)).read_text())
     for name in (record["restart"], record.get("layers")):
         if name:
             shutil.copy2(parent / name, out / name)

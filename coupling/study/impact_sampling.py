@@ -33,8 +33,9 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from cavein.coupling.leakage.moments import CROWN_SECTORS_DEG
+
 WINDOWS_S = (0.001, 0.002, 0.005, 0.01, 0.02)
-CROWN_SECTORS_DEG = (330.0, 0.0, 30.0)
 
 
 def running_mean_peak(time_s, load_kpa, near_s: float, window_s: float, search_s: float = 0.02) -> float:
