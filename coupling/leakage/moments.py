@@ -86,6 +86,11 @@ class MomentDetection:
     smoothed_kpa: np.ndarray
 
 
+def crown_columns() -> list[int]:
+    """The sector columns (0-11) of the crown's 330, 0 and 30 degree sectors."""
+    return [int(round(deg / SECTOR_DEG)) % SECTORS for deg in CROWN_SECTORS_DEG]
+
+
 def crown_pressure_kpa(sector_kpa: np.ndarray) -> np.ndarray:
     """Mean pressure of the 330, 0 and 30 degree sectors, per row: ``(n, 12) -> (n,)``.
 
@@ -98,8 +103,7 @@ def crown_pressure_kpa(sector_kpa: np.ndarray) -> np.ndarray:
     sector_kpa = np.asarray(sector_kpa, dtype=float)
     if sector_kpa.ndim != 2 or sector_kpa.shape[1] != SECTORS:
         raise ValueError(f"sector_kpa must be shaped (n, {SECTORS}), got {sector_kpa.shape}")
-    columns = [int(round(deg / SECTOR_DEG)) % SECTORS for deg in CROWN_SECTORS_DEG]
-    return sector_kpa[:, columns].mean(axis=1)
+    return sector_kpa[:, crown_columns()].mean(axis=1)
 
 
 def find_key_moments(time_s, sector_kpa, leak_start_s: float, settings: MomentSettings) -> list[KeyMoment]:

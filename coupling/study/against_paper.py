@@ -12,7 +12,7 @@ import argparse
 import math
 import pathlib
 
-from cavein.coupling.study.strength_map import CaseOutcome, IMPACT_READING_S, measure_case
+from cavein.coupling.study.strength_map import CaseOutcome, impact_rises_kpa, measure_case
 
 
 def _f(value, digits: int = 3) -> str:
@@ -25,8 +25,7 @@ def measured(outcome: CaseOutcome) -> dict[str, str]:
     """What was measured for each point of :func:`cavein.coupling.study.strength_map.paper_checks`."""
     impacts = outcome.impacts
     layers = ", ".join(_f(v) for v in outcome.layer_passes_1mm_s.values())
-    rises = [i["sector_impulse_kpa_s"] / max(i["sector_duration_s"], IMPACT_READING_S) for i in impacts
-             if math.isfinite(i.get("sector_impulse_kpa_s", math.nan))]
+    rises = impact_rises_kpa(impacts)
     ring = outcome.ring or {}
     hinges = ", ".join(f"{h['angle_deg']:g}@{h['moment']}" for h in ring.get("hinges_in_order") or [])
     collapse = ring.get("collapse_moment")

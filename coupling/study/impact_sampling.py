@@ -33,7 +33,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from cavein.coupling.leakage.moments import CROWN_SECTORS_DEG
+from cavein.coupling.leakage.moments import CROWN_SECTORS_DEG, crown_columns
 
 WINDOWS_S = (0.001, 0.002, 0.005, 0.01, 0.02)
 
@@ -82,7 +82,7 @@ def readings(time_s, sector_kpa, impact_times_s, interval_s: float) -> list[Impa
     """The readings of each impact (each key moment of kind impact, whose row closes the
     interval that holds it) from the samples ``sector_kpa`` (rows: samples, 12 sectors)."""
     t, loads = np.asarray(time_s, float), np.asarray(sector_kpa, float)
-    columns = [int(round(d / 30.0)) % 12 for d in CROWN_SECTORS_DEG]
+    columns = crown_columns()
     crown = loads[:, columns].mean(axis=1)
     found = []
     for moment in impact_times_s:
@@ -118,8 +118,8 @@ def largest_rise(time_s, sector_kpa, start_s: float, end_s: float, window_s: flo
     before = (t > start_s - window_s) & (t <= start_s)
     inside = (t > start_s) & (t <= end_s)
     best = (-np.inf, float("nan"), float("nan"))
-    for deg in CROWN_SECTORS_DEG:
-        p = loads[:, int(round(deg / 30.0)) % 12]
+    for deg, column in zip(CROWN_SECTORS_DEG, crown_columns()):
+        p = loads[:, column]
         mean = np.convolve(p, np.ones(width) / width, mode="same")
         if not before.any() or not inside.any():
             continue

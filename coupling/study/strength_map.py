@@ -33,8 +33,8 @@ from dataclasses import asdict, dataclass, field
 import numpy as np
 from scipy.signal import find_peaks
 
-from cavein.coupling.leakage.moments import (CROWN_SECTORS_DEG, LEVEL_FRACTION, NOISE_WIDTHS, crown_pressure_kpa,
-                                             noise_width)
+from cavein.coupling.leakage.moments import (CROWN_SECTORS_DEG, LEVEL_FRACTION, NOISE_WIDTHS, crown_columns,
+                                             crown_pressure_kpa, noise_width)
 from cavein.coupling.leakage.monitor import LAYER_HEIGHTS, is_surface_layer, layer_members
 from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
@@ -169,14 +169,18 @@ def arch_cycles(time_s, crown_mean_kpa, threshold_kpa: float, smoothing_rows: in
     return cycles
 
 
-def _sector_columns() -> list[int]:
-    return [int(round(deg / 30.0)) % 12 for deg in CROWN_SECTORS_DEG]
+def impact_rises_kpa(impacts: list[dict]) -> list[float]:
+    """Each impact's rise on its crown sector above the load before it, read over at least
+    ``IMPACT_READING_S``: its impulse over its duration or that, the longer (kPa); impacts
+    without sampled loads are left out."""
+    return [i["sector_impulse_kpa_s"] / max(i["sector_duration_s"], IMPACT_READING_S) for i in impacts
+            if math.isfinite(i.get("sector_impulse_kpa_s", math.nan)) and math.isfinite(i.get("sector_duration_s", math.nan))]
 
 
 def _impacts(run: RunData, summary: dict, folder: pathlib.Path, density: float, drop: float) -> list[Impact]:
     path = folder / "sector_samples.h5"
     samples = read_time_series(path) if path.is_file() else None
-    columns = _sector_columns()
+    columns = crown_columns()
     found = []
     for moment in summary.get("key_moments", []):
         if moment["kind"] != "impact":
@@ -325,8 +329,7 @@ def paper_checks(outcome: CaseOutcome) -> dict[str, bool]:
     # (a coarse bed's strong chain: the model test's 30 deg sector carries 12 kPa at rest).
     # And a grain's blow of a fraction of a millisecond is not one either: the rise is read as
     # the impulse over at least IMPACT_READING_S.
-    rises = [i["sector_impulse_kpa_s"] / max(i["sector_duration_s"], IMPACT_READING_S) for i in outcome.impacts
-             if math.isfinite(i.get("sector_impulse_kpa_s", math.nan)) and math.isfinite(i.get("sector_duration_s", math.nan))]
+    rises = impact_rises_kpa(outcome.impacts)
     # Within 1 s: at 0.5 s or at 1 s (a run that reached its surface earlier has no 1 s value).
     early = [outcome.inrush_kg_per_m.get(k) or 0.0 for k in ("0.5", "1")]
     return {"inrush above 0.5 kg/m within 1 s": max(early) > 0.5,
