@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cavein.coupling.geometry.grid import CellGrid
-from cavein.coupling.study.caves import cave_height, falling_clusters
+from cavein.coupling.study.caves import cave_height, falling_clusters, opening_midpoint, soil_at_opening
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.strength_map import Impact, arch_cycles, regime
 
@@ -69,6 +69,29 @@ def test_falling_clusters_count_bonded_blocks():
     assert soil.disks == 8 and soil.bonded_share == pytest.approx(6 / 8)
     assert soil.largest_cluster_kg_per_m == pytest.approx(6 * disk)
     assert soil.falling_kg_per_m == pytest.approx(8 * disk)
+
+
+def test_the_soil_at_the_opening_counts_its_bonds_and_its_motion():
+    # The model test's opening, 285 deg clockwise from the crown: left of the tunnel, 15 deg
+    # above its waist.
+    tunnel = types.SimpleNamespace(cx=0.4, cy=0.198, radius=0.062)
+    cx, cy = opening_midpoint(tunnel, (270.0, 300.0))
+    assert cx == pytest.approx(0.4 - 0.062 * math.cos(math.radians(15)))
+    assert cy == pytest.approx(0.198 + 0.062 * math.sin(math.radians(15)))
+    # A ring of 12 disks around it, 30 mm out, and one far away; six bonds between neighbours
+    # at the start, two left at the end; the ring slid 2 mm down, the far disk 5 mm.
+    angle = np.linspace(0, 2 * np.pi, 12, endpoint=False)
+    x = np.append(cx + 0.03 * np.cos(angle), 0.7)
+    y = np.append(cy + 0.03 * np.sin(angle), 0.5)
+    ids = np.arange(1, 14)
+    frame = lambda t, dy: types.SimpleNamespace(time_s=t, ids=ids, x=x, y=y - dy)
+    before, last = frame(1.9, np.zeros(13)), frame(2.0, np.append(np.full(12, 0.002), 0.005))
+    ends = dict(xi=x[0:12:2], yi=y[0:12:2], xj=x[1:12:2], yj=y[1:12:2])
+    start = types.SimpleNamespace(bonded=[True] * 6, **ends)
+    end = types.SimpleNamespace(bonded=[True, True, False, False, False, False], **ends)
+    soil = soil_at_opening(before, last, start, end, (cx, cy), 0.05)
+    assert (soil.disks, soil.bonds_intact_at_start, soil.bonds_intact) == (12, 6, 2)
+    assert soil.moved_max_m == pytest.approx(0.002) and soil.period_s == pytest.approx(0.1)
 
 
 def test_arch_cycles_are_peaks_each_followed_by_the_trough_before_the_next():

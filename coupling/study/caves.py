@@ -2,6 +2,9 @@
 
 * **Cave height**: the void cells of a snapshot's porosity field (area porosity above
   ``VOID_POROSITY``) connected to the opening, their top above the tunnel's crown (m).
+* **Soil at the opening**: what holds a face or a cave that stopped eroding. Within a
+  radius of the opening's midpoint on the wall: the disks, the bonds with an end there now
+  and at the leak's start, and how far those disks moved over the last dump period.
 * **Falling soil**: between two dumps, the disks that dropped by more than ``drop`` (default
   the smallest diameter) or fell into the tunnel. Of those, the bonded contacts of the first
   dump's snapshot give clusters: the mass of the largest cluster (kg per metre of tunnel) and
@@ -19,6 +22,7 @@ Four falling disks, three of them bonded in a chain, one loose:
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -99,3 +103,62 @@ def falling_between(first, second, contacts, density: float, drop: float) -> Fal
     falling = dropped | ~present
     bonded = np.asarray(contacts.bonded, dtype=bool)
     return falling_clusters(first.ids, falling, first.radius, density, contacts.i[bonded], contacts.j[bonded])
+
+
+@dataclass(frozen=True)
+class OpeningSoil:
+    """The soil within ``radius_m`` of the opening's midpoint on the wall (SI)."""
+
+    radius_m: float
+    disks: int                  #: disks whose centre is within the radius in the last dump
+    bonds_intact: int           #: bonds with an end within the radius, last snapshot
+    bonds_intact_at_start: int  #: the same at the leak's start
+    moved_median_m: float       #: median displacement of those disks over the period
+    moved_max_m: float
+    period_s: float             #: from the dump before the last to the last
+
+
+def opening_midpoint(tunnel, opening_deg: tuple[float, float]) -> tuple[float, float]:
+    """The midpoint of the opening's arc on the wall (m; angles clockwise from the crown)."""
+    start, end = opening_deg
+    a = math.radians(start + 0.5 * ((end - start) % 360.0))
+    return tunnel.cx + tunnel.radius * math.sin(a), tunnel.cy + tunnel.radius * math.cos(a)
+
+
+def _bonds_near(contacts, centre, radius: float) -> int:
+    bonded = np.asarray(contacts.bonded, dtype=bool)
+    near_i = np.hypot(np.asarray(contacts.xi) - centre[0], np.asarray(contacts.yi) - centre[1]) < radius
+    near_j = np.hypot(np.asarray(contacts.xj) - centre[0], np.asarray(contacts.yj) - centre[1]) < radius
+    return int((bonded & (near_i | near_j)).sum())
+
+
+def soil_at_opening(before, last, start_contacts, last_contacts, centre, radius: float) -> OpeningSoil:
+    """The soil within ``radius`` of ``centre`` in dump ``last`` (DiskFrames, ids sorted), its
+    motion since dump ``before`` (disks present in both) and its bonds in the contact networks
+    of the leak's start and of the last snapshot.
+
+    Examples
+    --------
+    Two disks by the opening, one bonded pair; one disk moved 1 mm, the other not at all; by
+    the end the bond has broken:
+
+    >>> from types import SimpleNamespace as F
+    >>> before = F(time_s=1.9, ids=np.array([1, 2, 3]), x=np.array([0.0, 0.01, 0.5]), y=np.zeros(3))
+    >>> last = F(time_s=2.0, ids=np.array([1, 2, 3]), x=np.array([0.001, 0.01, 0.5]), y=np.zeros(3))
+    >>> bond = dict(xi=[0.0], yi=[0.0], xj=[0.01], yj=[0.0])
+    >>> soil = soil_at_opening(before, last, F(bonded=[True], **bond), F(bonded=[False], **bond), (0.0, 0.0), 0.05)
+    >>> soil.disks, soil.bonds_intact_at_start, soil.bonds_intact, round(soil.moved_max_m * 1e3, 3)
+    (2, 1, 0, 1.0)
+    """
+    near = np.hypot(last.x - centre[0], last.y - centre[1]) < radius
+    ids = last.ids[near]
+    where = np.clip(np.searchsorted(before.ids, ids), 0, max(0, before.ids.size - 1))
+    present = before.ids[where] == ids if before.ids.size else np.zeros(ids.size, dtype=bool)
+    moved = np.hypot(last.x[near][present] - before.x[where[present]],
+                     last.y[near][present] - before.y[where[present]])
+    return OpeningSoil(radius_m=float(radius), disks=int(near.sum()),
+                       bonds_intact=_bonds_near(last_contacts, centre, radius),
+                       bonds_intact_at_start=_bonds_near(start_contacts, centre, radius),
+                       moved_median_m=float(np.median(moved)) if moved.size else math.nan,
+                       moved_max_m=float(moved.max()) if moved.size else math.nan,
+                       period_s=float(last.time_s - before.time_s))

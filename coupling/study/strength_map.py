@@ -6,8 +6,12 @@ a case: bonds broken, inrush at 0.5, 1 and 2 s, the crown load's arch cycles and
 height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
 largest single crown sector) with each impact's duration and impulse from the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
-passed 1 mm (the surface's from the dumps for a run whose series has no surface layer), the 240 and 60-120 deg loads against their first interval, the ring, and the
-face number (:mod:`cavein.coupling.study.strength_numbers`). Units: s, kPa, kg/m, m, N.
+passed 1 mm (the surface's from the dumps for a run whose series has no surface layer), the
+240 and 60-120 deg loads against their first interval, the ring, the face number
+(:mod:`cavein.coupling.study.strength_numbers`), and what holds the soil at the opening at the
+end: within ``OPENING_SOIL_CHORDS`` of the opening's chord, the bonds intact against the leak's
+start and the largest move of a disk over the last dump period
+(:func:`cavein.coupling.study.caves.soil_at_opening`). Units: s, kPa, kg/m, m, N.
 
 The regime of a case is read by rules stated here, not fitted:
 
@@ -40,7 +44,7 @@ from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
 from cavein.coupling.output.snapshots import read_snapshot
 from cavein.coupling.report.run_data import RunData
-from cavein.coupling.study.caves import cave_height, falling_between
+from cavein.coupling.study.caves import cave_height, falling_between, opening_midpoint, soil_at_opening
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.summary import hinge_order
 
@@ -53,6 +57,7 @@ STANDING_GROWTH = 0.05
 BREACH_S = 0.05
 BREACH_FACTOR = 3.0
 BLOCK_DISKS = 20
+OPENING_SOIL_CHORDS = 2.0
 IMPACT_READING_S = 0.005
 LAYER_PASS_M = 1e-3
 INRUSH_TIMES_S = (0.5, 1.0, 2.0)
@@ -97,6 +102,7 @@ class CaseOutcome:
     paper_checks: dict = field(default_factory=dict)
     paper_sequence: bool = False
     notes: list = field(default_factory=list)
+    opening_soil: dict | None = None  #: what holds the soil at the opening at the end (caves.OpeningSoil)
 
 
 def bond_label(config: dict) -> str:
@@ -228,6 +234,24 @@ def _falling_at(run: RunData, t: float, density: float, drop: float) -> dict:
                 largest_falling_cluster_kg_per_m=soil.largest_cluster_kg_per_m)
 
 
+def opening_chord(strata) -> float:
+    """The chord of the opening's arc (m)."""
+    start, end = strata.opening_deg
+    return 2 * strata.tunnel_geometry.radius * math.sin(math.radians((end - start) % 360.0) / 2)
+
+
+def _opening_soil(run: RunData) -> dict | None:
+    """The soil within ``OPENING_SOIL_CHORDS`` chords of the opening in the run's last dump
+    (:func:`cavein.coupling.study.caves.soil_at_opening`); None without two dumps and snapshots."""
+    if len(run.dumps) < 2 or not run.snapshots:
+        return None
+    before, last = run.nearest_dump(run.dumps[-2][0]), run.nearest_dump(run.dumps[-1][0])
+    start = run.nearest_snapshot(run.snapshots[0][0]).contacts
+    end = run.nearest_snapshot(last.time_s).contacts
+    centre = opening_midpoint(run.strata.tunnel_geometry, run.strata.opening_deg)
+    return asdict(soil_at_opening(before, last, start, end, centre, OPENING_SOIL_CHORDS * opening_chord(run.strata)))
+
+
 def ring_again(folder: pathlib.Path, ring_config: pathlib.Path) -> dict | None:
     """The ring of the run in ``folder`` analysed again with this version's ring model, on the
     load states the run wrote (``ring/loads.csv``) and the ring config ``ring_config``: the
@@ -310,7 +334,7 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
         load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
         regime=(regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean)
-                if summary_path.is_file() else UNFINISHED), notes=notes)
+                if summary_path.is_file() else UNFINISHED), notes=notes, opening_soil=_opening_soil(run))
     outcome.paper_checks = paper_checks(outcome)
     outcome.paper_sequence = all(outcome.paper_checks.values())
     return outcome
@@ -366,8 +390,7 @@ def _crown_and_invert_first(ring: dict | None) -> bool:
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
     """``face stands``, ``blocks`` or ``grain rain``, by the rules of the module's docstring."""
-    start, end = strata.opening_deg
-    chord = 2 * strata.tunnel_geometry.radius * math.sin(math.radians((end - start) % 360.0) / 2)
+    chord = opening_chord(strata)
     recent = np.asarray(time_s) >= time_s[-1] - STANDING_WINDOW_S
     growth = float(inrush[-1] - inrush[recent][0])
     if growth <= STANDING_GROWTH * max(float(inrush[-1]), 1e-12) and cave_height_m < chord:
@@ -387,10 +410,18 @@ def _cell(value, digits: int = 3) -> str:
     return f"{value:.{digits}g}" if isinstance(value, float) else str(value)
 
 
+def _opening_cell(soil: dict | None) -> str:
+    if not soil:
+        return "-"
+    return (f"{soil['bonds_intact']} ({soil['bonds_intact_at_start']}) within {1e3 * soil['radius_m']:.0f} mm, "
+            f"{_cell(1e3 * soil['moved_max_m'])} mm in {soil['period_s']:.2g} s")
+
+
 def markdown_table(rows: list[CaseOutcome]) -> str:
     head = ("| case | bond | end (s) | face no. | broken at rest / end (of) | inrush 0.5/1/2 s (kg/m) | arch cycles | "
             "cave (mm) | impacts: crown mean peak / largest sector (kPa) (its load before), duration (ms), impulse (Pa s), bonded share | "
-            "layers pass 1 mm (s) | 240 / 60-120 deg vs first | ring collapse | regime |")
+            "layers pass 1 mm (s) | 240 / 60-120 deg vs first | ring collapse | regime | "
+            "at the opening at the end: bonds intact (at start), largest move over the last dump period (mm) |")
     lines = [head, "|" + "---|" * (head.count("|") - 1)]
     for r in rows:
         impacts = "; ".join(
@@ -405,7 +436,8 @@ def markdown_table(rows: list[CaseOutcome]) -> str:
                      f"{r.bonds_broken_at_rest} / {r.bonds_broken_end} ({r.bonds_total}) | "
                      f"{' / '.join(_cell(v) for v in r.inrush_kg_per_m.values())} | {len(r.arch_cycles)} | "
                      f"{1e3 * r.cave_height_max_m:.0f} | {impacts} | {layers} | "
-                     f"{_cell(r.load_240_ratio)} / {_cell(r.load_60_120_ratio)} | {_cell(ring)} | {r.regime} |")
+                     f"{_cell(r.load_240_ratio)} / {_cell(r.load_60_120_ratio)} | {_cell(ring)} | {r.regime} | "
+                     f"{_opening_cell(r.opening_soil)} |")
     return "\n".join(lines) + "\n"
 
 
