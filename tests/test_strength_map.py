@@ -255,3 +255,14 @@ def test_the_table_against_the_paper_gives_each_point_measured_and_judged_per_ru
     assert paper_checks(early)["inrush above 0.5 kg/m within 1 s"]
     assert "2 kg/m at 0.5 s: holds" in table([dataclasses.replace(early, paper_checks=paper_checks(early))]).splitlines()[2]
     assert "12@4, 168@4, 80@5: holds" in next(line for line in lines if line.startswith("| hinges"))
+
+
+def test_the_largest_block_is_the_width_where_the_arch_number_is_one():
+    from cavein.coupling.study.strength_numbers import arch_number, largest_block
+
+    width, disks = largest_block(250.0, 40.0, 10.2e3, 4.47, 0.00375)
+    assert arch_number(250.0, 40.0, 10.2e3, 4.47, width) == pytest.approx(1.0)
+    # Width goes as c, a square block's disks as c^2.
+    wider, more = largest_block(500.0, 40.0, 10.2e3, 4.47, 0.00375)
+    assert wider == pytest.approx(2 * width) and more == pytest.approx(4 * disks)
+    assert disks == pytest.approx(width ** 2 * 0.8 / (math.pi * 0.00375 ** 2 / 4))

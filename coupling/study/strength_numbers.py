@@ -91,3 +91,22 @@ def arch_number(cohesion: float, friction_angle_deg: float, buoyant_unit_weight:
                 width: float) -> float:
     """Unconfined strength over the load on a roof of width ``width`` (m): (gamma' + i gamma_w) B."""
     return unconfined_strength(cohesion, friction_angle_deg) / ((buoyant_unit_weight + gradient * GAMMA_W) * width)
+
+
+def largest_block(cohesion: float, friction_angle_deg: float, buoyant_unit_weight: float, gradient: float,
+                  mean_diameter: float, area_porosity: float = 0.2) -> tuple[float, float]:
+    """The widest square block the soil's strength can hold together under its own buoyant
+    weight and the seepage: the width at which the arch number is 1, ``q_u / (gamma' + i
+    gamma_w)`` (m), and the mean disks in a block of that width, ``B^2 (1 - n) / (pi d^2 / 4)``.
+    A wider piece of the roof breaks up as it comes down.
+
+    Examples
+    --------
+    c = 0.1 kPa at 41 deg, gamma' = 10.2 kN/m^3, i = 4.47 on 3.75 mm disks:
+
+    >>> width, disks = largest_block(100.0, 41.0, 10.2e3, 4.47, 0.00375)
+    >>> round(width * 1e3, 1), round(disks, 1)
+    (8.1, 4.8)
+    """
+    width = unconfined_strength(cohesion, friction_angle_deg) / (buoyant_unit_weight + gradient * GAMMA_W)
+    return width, width ** 2 * (1.0 - area_porosity) / (math.pi * mean_diameter ** 2 / 4.0)
