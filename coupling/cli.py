@@ -25,7 +25,8 @@ from cavein.coupling.config.run import CouplingSettings, load_run_config
 from cavein.coupling.config.strata import STRATA_SECTIONS
 from cavein.coupling.config.study import (ReportSettings, StudyConfig, inline_ring_file, load_study_config,
                                    study_config_from_toml)
-from cavein.coupling.study.plan import MEASURED, format_plan, plan_run, read_throughput, refuse_unsized
+from cavein.coupling.study.plan import (MEASURED, format_plan, format_sweep_plan, plan_run, read_throughput,
+                                        refuse_unsized, throughput_from_run)
 from cavein.coupling.demo import HeaveDemo, run_demo
 from cavein.coupling.lammps.about import version_report
 from cavein.coupling.lammps.plugin import plugin_path
@@ -361,11 +362,19 @@ def _ring_rows(ring: RingConfig) -> list[dict[str, str]]:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    config = load_run_config(args.config)
-    throughput = read_throughput(args.bench) if args.bench else MEASURED
     if args.ranks is not None and args.ranks < 1:
         raise ValueError(f"--ranks = {args.ranks} is out of range: must be a whole number >= 1")
-    print(format_plan(plan_run(config, throughput), ranks=args.ranks))
+    if args.bench and args.from_run:
+        raise ValueError("--bench and --from-run: give one of them, the throughput to plan with")
+    throughput = (read_throughput(args.bench) if args.bench else
+                  throughput_from_run(args.from_run) if args.from_run else MEASURED)
+    document = read_toml_file(args.config)
+    if "case" in document or "base" in document:  # a sweep file: each case, and the sum
+        sweep = load_sweep(args.config)
+        print(format_sweep_plan([(case.name, plan_run(case.config.run, throughput)) for case in sweep.cases],
+                                ranks=args.ranks))
+        return 0
+    print(format_plan(plan_run(load_run_config(args.config), throughput), ranks=args.ranks))
     return 0
 
 
@@ -488,10 +497,12 @@ def build_parser() -> argparse.ArgumentParser:
     plan = commands.add_parser(
         "plan", help="size and cost of a run before it starts: disks, steps, cells, memory, "
                      "core-hours per simulated second, a rank count (no DEM work)")
-    plan.add_argument("config", type=pathlib.Path, help="run or study config (TOML)")
+    plan.add_argument("config", type=pathlib.Path, help="run or study config, or a sweep file (TOML)")
     plan.add_argument("--ranks", type=int, default=None, help="rank count for the wall time (default: suggested)")
     plan.add_argument("--bench", type=pathlib.Path, default=None,
                       help="a bench/run results.json whose measured throughput to use")
+    plan.add_argument("--from-run", type=pathlib.Path, default=None, metavar="DIR",
+                      help="use the throughput a run reached on this host (its folder's LAMMPS logs)")
     plan.set_defaults(func=_plan)
 
     config = commands.add_parser(

@@ -61,3 +61,37 @@ def test_plan_command_prints_the_plan_and_checks_its_options(capsys):
     assert "pressure cells        160 x 132" in out and "wall time on 2" in out
     assert main(["plan", str(EXAMPLES / "model_test.toml"), "--ranks", "0"]) == 2
     assert "--ranks" in capsys.readouterr().err
+
+
+def test_reads_the_throughput_of_a_run_from_its_logs(tmp_path):
+    from cavein.coupling.study.plan import throughput_from_run
+
+    # Three intervals of 1000 steps on 2 procs with 10 000 atoms, one of them paused for a
+    # minute, and LAMMPS's setup loop of 0 steps: the median is the unpaused intervals'.
+    (tmp_path / "log.lammps").write_text(
+        "Loop time of 9.1e-06 on 2 procs for 0 steps with 10000 atoms\n"
+        "Loop time of 2.0 on 2 procs for 1000 steps with 10000 atoms\n"
+        "Loop time of 62.0 on 2 procs for 1000 steps with 10000 atoms\n")
+    (tmp_path / "log.resume.lammps").write_text("Loop time of 2.0 on 2 procs for 1000 steps with 10000 atoms\n")
+    throughput = throughput_from_run(tmp_path)
+    assert throughput.atom_steps_per_core_second == pytest.approx(2.5e6)
+    assert throughput.bed_rate / throughput.atom_steps_per_core_second == pytest.approx(
+        MEASURED.bed_rate / MEASURED.atom_steps_per_core_second)
+    with pytest.raises(ValueError, match="no LAMMPS loop"):
+        throughput_from_run(tmp_path / "missing")
+
+
+def test_plan_of_a_sweep_file_gives_each_case_and_the_sum(tmp_path, capsys):
+    from cavein.coupling.cli import main
+
+    sweep = tmp_path / "sweep.toml"
+    sweep.write_text(f'base = "{EXAMPLES / "tiny.toml"}"\n'
+                     '[[case]]\nname = "short"\nset = { "coupling.duration_s" = 0.1 }\n'
+                     '[[case]]\nname = "long"\nset = { "coupling.duration_s" = 0.3 }\n')
+    assert main(["plan", str(sweep), "--ranks", "1"]) == 0
+    out = capsys.readouterr().out
+    short, long = (float(line.split()[4]) for line in out.splitlines() if line.split()[0] in ("short", "long"))
+    assert long == pytest.approx(3 * short, rel=0.05)
+    assert "all 2 cases" in out and "(1 bed)" in out
+    assert main(["plan", str(sweep), "--bench", "a.json", "--from-run", "b"]) == 2
+    assert "--from-run" in capsys.readouterr().err

@@ -4,7 +4,7 @@ Nothing here runs LAMMPS. The disk count is that of the packing (drawn from the 
 seed before any DEM work) less the tunnel's core, by its share of the box's area (within
 about 1 % of the bed's); the cost comes from a measured throughput in atom-steps
 per second of one core, by default :data:`MEASURED`, or one read from a ``bench/run``
-result. Units: seconds, bytes, core-hours.
+result or from a run on the host at hand (:func:`throughput_from_run`). Units: seconds, bytes, core-hours.
 
 Examples
 --------
@@ -20,6 +20,7 @@ from __future__ import annotations
 import json
 import math
 import pathlib
+import re
 from dataclasses import dataclass
 
 import numpy as np
@@ -101,6 +102,30 @@ def read_throughput(results_json: pathlib.Path) -> Throughput:
     return Throughput(float(rate), float(per_disk), f"{path} ({started})", float(bed_rate))
 
 
+_LOOP = re.compile(r"^Loop time of (\S+) on (\d+) procs for (\d+) steps with (\d+) atoms", re.M)
+
+
+def throughput_from_run(folder: pathlib.Path) -> Throughput:
+    """The throughput a finished or stopped run reached on its own host: the median over the
+    loops of its LAMMPS logs (``log.lammps`` and those of its resumes) of atom-steps per
+    core-second. A median, so that an interval the run spent paused or crowded by other work
+    does not set it. The loops leave out the flow solve and the output between intervals
+    (about 4 % on the model test). The bed stages' rate is scaled from the run's by
+    :data:`MEASURED`'s ratio."""
+    folder = pathlib.Path(folder)
+    rates = []
+    for log in sorted(folder.glob("log*.lammps")):
+        for seconds, procs, steps, atoms in _LOOP.findall(log.read_text(errors="replace")):
+            if int(steps) > 0 and float(seconds) > 0:
+                rates.append(float(atoms) * float(steps) / (float(seconds) * float(procs)))
+    if not rates:
+        raise ValueError(f"{folder}: no LAMMPS loop with steps in its log*.lammps (a run folder of "
+                         "'cavein run' that ran at least one interval)")
+    rate = float(np.median(rates))
+    return Throughput(rate, MEASURED.bytes_per_disk, f"the run in {folder} (median of {len(rates)} loops)",
+                      rate * MEASURED.bed_rate / MEASURED.atom_steps_per_core_second)
+
+
 def plan_run(config: RunConfig, throughput: Throughput = MEASURED) -> RunPlan:
     """The plan of ``config``'s leakage run and bed build."""
     strata = config.strata
@@ -151,6 +176,26 @@ def format_plan(plan: RunPlan, ranks: int | None = None) -> str:
         f"throughput            {plan.throughput.atom_steps_per_core_second / 1e6:.2f} M atom-steps/s "
         f"per core (bed stages {plan.throughput.bed_rate / 1e6:.2f} M), from {plan.throughput.source}",
     ]
+    return "\n".join(lines)
+
+
+def format_sweep_plan(plans: list[tuple[str, RunPlan]], ranks: int | None = None) -> str:
+    """The plans of a sweep's cases, one line each, and their sum (the lines ``cavein plan``
+    prints for a sweep file). The bed build is counted once for cases that share a bed's
+    size and seed (a sweep caches and reuses it), as an upper bound."""
+    ranks = ranks or max(plan.suggested_ranks for _, plan in plans)
+    width = max(len(name) for name, _ in plans)
+    lines = [f"{'case':<{width}}  {'disks':>8}  {'simulated':>9}  {'core-hours':>10}  wall on {ranks}"]
+    for name, plan in plans:
+        lines.append(f"{name:<{width}}  {plan.disks:>8,}  {plan.simulated_s:>8g} s  {plan.core_hours_leakage:>10,.2f}  "
+                     f"{plan.core_hours_leakage / ranks:,.2f} h")
+    beds = {(plan.disks, plan.bed_build_steps_max): plan.core_hours_bed_max for _, plan in plans}
+    leakage = sum(plan.core_hours_leakage for _, plan in plans)
+    lines += [f"all {len(plans)} cases: {leakage:,.1f} core-hours of leakage runs ({leakage / ranks:,.1f} h on {ranks} "
+              f"at ideal scaling), at most {sum(beds.values()):,.1f} core-hours of bed build "
+              f"({len(beds)} bed{'s' if len(beds) > 1 else ''})",
+              f"throughput: {plans[0][1].throughput.atom_steps_per_core_second / 1e6:.2f} M atom-steps/s per core, "
+              f"from {plans[0][1].throughput.source}"]
     return "\n".join(lines)
 
 
