@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import hashlib
 import json
+import shutil
+import warnings
 from dataclasses import asdict, replace
 
 import numpy as np
@@ -57,6 +59,24 @@ def test_bed_is_reused_from_its_key(small_bed):
     assert SMALL.bed_key() != StrataConfig(domain=SMALL.domain, tunnel=SMALL.tunnel,
                                            particles=Particles(d_min=0.003, d_max=0.005, seed=2,
                                                                allow_small_res=True)).bed_key()
+
+
+def test_a_bed_records_its_rank_count_and_its_reuse_on_another_is_told(small_bed, tmp_path):
+    # A bed built on other ranks is another sample of the packing (the domain decomposition
+    # orders the force sums differently): reused as it is, and said so, stage by stage.
+    assert small_bed.ranks == 1
+    level = json.loads((small_bed.folder.parent / f"level-{SMALL.level_key()}" / "level.json").read_text())
+    assert level["ranks"] == 1
+    cache = tmp_path / "beds"
+    shutil.copytree(small_bed.folder.parent, cache)
+    record = cache / small_bed.folder.name / "bed.json"
+    record.write_text(json.dumps({**json.loads(record.read_text()), "ranks": 2}))
+    with pytest.warns(beds.BedFromOtherRanks, match=r"built on 2 ranks and is reused on 1"):
+        again = build_bed(SMALL, cache)
+    assert again.ranks == 2 and again.atoms == small_bed.atoms
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        build_bed(SMALL, small_bed.folder.parent)  # the same rank count: no word
 
 
 def test_bed_at_rest_weight_balances_wall_reactions(small_bed):

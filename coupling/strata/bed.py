@@ -97,6 +97,12 @@ class Bed:
     ``free_field_vertical_ratio`` its sigma_v over gamma' z, both measured at rest in the free
     field beside the tunnel (:mod:`cavein.coupling.strata.free_field`); None in a bed record
     from before they were kept (:func:`build_bed` measures them when it reuses such a bed).
+
+    A bed depends on the rank count it was built on, in its last bits: the domain
+    decomposition orders the sums of the contact forces differently, and a granular packing
+    makes that a different sample within a few thousand steps. So each stage records its
+    rank count, and :func:`build_bed` warns (:class:`BedFromOtherRanks`) when it reuses a
+    stage built on another one.
     """
 
     folder: pathlib.Path
@@ -117,6 +123,8 @@ class Bed:
     tunnel_uplift: float = 0.0
     lateral_stress_ratio: float | None = None
     free_field_vertical_ratio: float | None = None
+    ranks: int | None = None
+    """The MPI rank count of the bonded rest (None in a record from before it was kept)."""
 
     @property
     def restart(self) -> pathlib.Path:
@@ -208,6 +216,28 @@ def load_bed(folder: pathlib.Path) -> Bed | None:
     return Bed(folder=folder, **{k: v for k, v in values.items() if k != "folder"})
 
 
+class BedFromOtherRanks(UserWarning):
+    """A cached stage of the bed was built on another rank count: it is reused as it is, a
+    sample of the packing other than the one this rank count would build."""
+
+
+def _ranks(comm) -> int:
+    return 1 if comm is None else int(comm.size)
+
+
+def _check_ranks(built_on: int | None, folder: pathlib.Path, comm) -> None:
+    """Warn (rank 0) when the stage in ``folder`` was built on another rank count."""
+    ranks = _ranks(comm)
+    if built_on is None or built_on == ranks or (comm is not None and comm.rank != 0):
+        return
+    warnings.warn(
+        f"{folder} was built on {built_on} rank{'s' if built_on > 1 else ''} and is reused on {ranks}: the bed is "
+        f"the {built_on}-rank sample of this config, not the one {ranks} would build (a bed and the run "
+        "from it differ with the rank count in their last bits; near a change of regime that can change "
+        "the outcome: the quick preset at 14 N erodes from its 1-rank bed and stands on its 2-rank one). "
+        "A new --cache builds this rank count's own bed.", BedFromOtherRanks, stacklevel=3)
+
+
 def pack_key(config: StrataConfig) -> str:
     """The bed key of ``config`` with its bonds left out: what shapes stage 1 alone."""
     return dataclasses.replace(config, bonds=type(config.bonds)()).bed_key()
@@ -224,15 +254,20 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     folder = cache / f"bed-{config.bed_key()}"
     existing = load_bed(folder)
     if existing is not None:
+        _check_ranks(existing.ranks, folder, comm)
         return existing if existing.lateral_stress_ratio is not None else _measured_at_rest(config, existing, comm)
     level_folder = cache / f"level-{config.level_key()}"
     level = _load_record(level_folder / "level.json")
     if level is None:
         level = _pack_level(config, level_folder, comm)
+    else:
+        _check_ranks(level.get("ranks"), level_folder, comm)
     pack_folder = cache / f"pack-{pack_key(config)}"
     packed = _load_record(pack_folder / "pack.json")
     if packed is None:
         packed = _cut_tunnel(config, level_folder, level, pack_folder, comm)
+    else:
+        _check_ranks(packed.get("ranks"), pack_folder, comm)
     rank = 0 if comm is None else comm.rank
     if rank == 0:
         folder.mkdir(parents=True, exist_ok=True)
@@ -243,7 +278,7 @@ def build_bed(config: StrataConfig, cache: pathlib.Path, comm=None) -> Bed:
     bed = Bed(folder=folder, key=config.bed_key(), atoms=packed["atoms"], porosity=packed["porosity"],
               surface=packed["surface"], timestep=stable_timestep(config), settle_time=packed["settle_time"],
               weight=0.0, buoyancy=0.0, wall_reaction=(0.0, 0.0), sector_pressure_kpa=(), res=config.res,
-              floor=packed["floor"], replaced_weight=packed["floor_target_N_per_m"])
+              floor=packed["floor"], replaced_weight=packed["floor_target_N_per_m"], ranks=_ranks(comm))
     bed = bring_to_rest(config, bed, comm)
     _write_bed_record(bed, comm)
     return bed
@@ -342,6 +377,7 @@ def _pack_level(config: StrataConfig, folder: pathlib.Path, comm=None) -> dict:
         level = _run_level(config, folder, comm, "strata_pack.in",
                            pack_variables(config, folder / "loose.data", scale, folder))
     level["at_rest"] = level["rms_speed"] < SETTLE_SPEED
+    level["ranks"] = _ranks(comm)
     if rank == 0:
         if not level["at_rest"]:
             warnings.warn(still_consolidating(config, level), BedNotAtRest, stacklevel=2)
@@ -431,7 +467,7 @@ def _cut_tunnel(config: StrataConfig, level_folder: pathlib.Path, level: dict, f
                       level_atoms=level["atoms"], cut_disks=int(lmp.extract_variable("cut_count")),
                       floor=servo.rise, floor_target_N_per_m=servo.target,
                       floor_reached_N_per_m=servo.reached, floor_moves=servo.moves, floor_servo_time=servo.time,
-                      resultant_at_rest_N_per_m=upward_resultant(lmp))
+                      resultant_at_rest_N_per_m=upward_resultant(lmp), ranks=_ranks(comm))
     finally:
         lmp.close()
     if rank == 0:
