@@ -184,6 +184,8 @@ def test_the_bond_label_reads_the_recorded_config():
                                  shear_strength=12.1)
     recorded["strata"]["bonds"] = dataclasses.asdict(forces)
     assert bond_label(recorded) == "12.1 N"
+    recorded["strata"]["bonds"]["shear_strength"] = 60.0
+    assert bond_label(recorded) == "12.1 N tension, 60 N shear"
     recorded["strata"]["bonds"]["enabled"] = False
     assert bond_label(recorded) == "no bonds"
 

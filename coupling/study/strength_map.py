@@ -108,13 +108,17 @@ class CaseOutcome:
 def bond_label(config: dict) -> str:
     """The bond strength of a run's recorded config (the series' ``config``: the dataclass
     fields, SI), as the map names it: "12.1 N" (a force per bond) or "36 Pa" (a stress over
-    the bond's section)."""
+    the bond's section); "10 N tension, 60 N shear" where the two differ."""
     bonds = config["strata"]["bonds"]
     if not bonds["enabled"]:
         return "no bonds"
-    if bonds.get("tensile_stress") is not None:
-        return f"{bonds['tensile_stress']:g} Pa"
-    return f"{bonds['tensile_strength']:g} N"
+    stress = bonds.get("tensile_stress") is not None
+    tensile, shear = ((bonds["tensile_stress"], bonds.get("shear_stress")) if stress
+                      else (bonds["tensile_strength"], bonds["shear_strength"]))
+    unit = "Pa" if stress else "N"
+    if shear is not None and shear != tensile:
+        return f"{tensile:g} {unit} tension, {shear:g} {unit} shear"
+    return f"{tensile:g} {unit}"
 
 
 def _at(time_s: np.ndarray, values: np.ndarray, t: float) -> float | None:
