@@ -103,6 +103,7 @@ class CaseOutcome:
     paper_sequence: bool = False
     notes: list = field(default_factory=list)
     opening_soil: dict | None = None  #: what holds the soil at the opening at the end (caves.OpeningSoil)
+    seed: int | None = None           #: the packing seed of the case's bed
 
 
 def bond_label(config: dict) -> str:
@@ -338,7 +339,8 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
         load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
         regime=(regime(time, inrush, float(max(heights, default=0.0)), impacts, strata, d_mean)
-                if summary_path.is_file() else UNFINISHED), notes=notes, opening_soil=_opening_soil(run))
+                if summary_path.is_file() else UNFINISHED), notes=notes, opening_soil=_opening_soil(run),
+        seed=config["strata"]["particles"].get("seed"))
     outcome.paper_checks = paper_checks(outcome)
     outcome.paper_sequence = all(outcome.paper_checks.values())
     return outcome
@@ -445,6 +447,38 @@ def markdown_table(rows: list[CaseOutcome]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def regimes_over_seeds(rows: list[CaseOutcome]) -> str:
+    """A markdown table of how many beds (packing seeds) ended in each regime at each bond
+    strength, and on which the face eroded (any regime but ``face stands``), for a sweep
+    over seeds; empty when every case has the same seed. Unfinished cases are left out.
+
+    Examples
+    --------
+    >>> r = lambda bond, seed, regime: CaseOutcome(bond, bond, 1.5, 0, 0, 1, {}, [], 0.0, [], None, {}, None,
+    ...                                            None, None, None, regime, seed=seed)
+    >>> print(regimes_over_seeds([r("14 N", 1, "face stands"), r("14 N", 2, "grain rain"),
+    ...                           r("10 N", 1, "grain rain")]), end="")
+    | bond | beds | face stands | erosion stops | blocks | grain rain | face eroded (seeds) |
+    |---|---|---|---|---|---|---|
+    | 10 N | 1 | 0 | 0 | 0 | 1 | 1 (1) |
+    | 14 N | 2 | 1 | 0 | 0 | 1 | 1 (2) |
+    """
+    done = [r for r in rows if r.regime in REGIMES]
+    if len({r.seed for r in done}) < 2:
+        return ""
+    def strength(label: str) -> tuple:
+        parts = label.split()
+        return (parts[1:], float(parts[0])) if parts and parts[0].replace(".", "", 1).isdigit() else (parts, 0.0)
+    lines = ["| bond | beds | " + " | ".join(REGIMES) + " | face eroded (seeds) |",
+             "|" + "---|" * (len(REGIMES) + 3)]
+    for bond in sorted({r.bond for r in done}, key=strength):
+        here = [r for r in done if r.bond == bond]
+        eroding = sorted(r.seed for r in here if r.regime != "face stands")
+        counts = " | ".join(str(sum(r.regime == name for r in here)) for name in REGIMES)
+        lines.append(f"| {bond} | {len(here)} | {counts} | {len(eroding)} ({', '.join(map(str, eroding)) or '-'}) |")
+    return "\n".join(lines) + "\n"
+
+
 def case_face_number(folder: pathlib.Path) -> float | None:
     """The face number of the run in ``folder`` (None for bond strengths given as stresses).
     The run's config is its ``config.toml``, or the one its series recorded (a run folder
@@ -493,9 +527,10 @@ def main(argv: list[str] | None = None) -> int:
 
     cases = [asdict(r) for r in rows]
     write_json_atomic(out / "strength_map.json", {"cases": cases})
-    (out / "strength_map.md").write_text(markdown_table(rows))
+    over_seeds = regimes_over_seeds(rows)
+    (out / "strength_map.md").write_text(markdown_table(rows) + (f"\nOver the beds:\n\n{over_seeds}" if over_seeds else ""))
     regime_figure(cases, out / "strength_map")
-    print(markdown_table(rows))
+    print(markdown_table(rows) + (f"\nOver the beds:\n\n{over_seeds}" if over_seeds else ""))
     return 0
 
 
