@@ -2,7 +2,7 @@
 
 ``python -m cavein.coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
 sweep folder ``DIR`` and writes ``DIR/strength_map.json`` and ``DIR/strength_map.md``, one row
-a case: bonds broken, inrush at 0.5, 1 and 2 s, the crown load's arch cycles and the cave's
+a case: bonds broken, inrush at 0.5, 1 and 2 s and at the end, the crown load's arch cycles and the cave's
 height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
 largest single crown sector) with each impact's duration and impulse from the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
@@ -334,7 +334,7 @@ def measure_case(folder: pathlib.Path, name: str | None = None, face_number: flo
         name=name or folder.name, bond=bond_label(config), end_time_s=float(time[-1]),
         bonds_broken_at_rest=int(series["bonds_broken"][0]), bonds_broken_end=int(series["bonds_broken"][-1]),
         bonds_total=int(series["bonds_broken"][0] + series["bonds_intact"][0]),
-        inrush_kg_per_m={f"{t:g}": _at(time, inrush, t) for t in INRUSH_TIMES_S},
+        inrush_kg_per_m={**{f"{t:g}": _at(time, inrush, t) for t in INRUSH_TIMES_S}, "end": float(inrush[-1])},
         arch_cycles=cycles, cave_height_max_m=float(max(heights, default=0.0)),
         impacts=[asdict(i) for i in impacts], impacts_grow=grows, layer_passes_1mm_s=layers,
         load_240_ratio=ratio_240, load_60_120_ratio=ratio_side, ring=ring, face_number=face_number,
@@ -424,7 +424,7 @@ def _opening_cell(soil: dict | None) -> str:
 
 
 def markdown_table(rows: list[CaseOutcome]) -> str:
-    head = ("| case | bond | end (s) | face no. | broken at rest / end (of) | inrush 0.5/1/2 s (kg/m) | arch cycles | "
+    head = ("| case | bond | end (s) | face no. | broken at rest / end (of) | inrush 0.5/1/2 s/end (kg/m) | arch cycles | "
             "cave (mm) | impacts: crown mean peak / largest sector (kPa) (its load before), duration (ms), impulse (Pa s), bonded share | "
             "layers pass 1 mm (s) | 240 / 60-120 deg vs first | ring collapse | regime | "
             "at the opening at the end: bonds intact (at start), largest move over the last dump period (mm) |")
