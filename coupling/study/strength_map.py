@@ -2,8 +2,8 @@
 
 ``python -m cavein.coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
 sweep folder ``DIR`` and writes ``DIR/strength_map.json`` and ``DIR/strength_map.md``, one row
-a case: bonds broken, inrush at 0.5, 1 and 2 s and at the end, the crown load's arch cycles and the cave's
-height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
+a case: bonds broken, inrush at 0.5, 1 and 2 s and at the end, the crown load's arch cycles
+and the cave's height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
 largest single crown sector) with each impact's duration and impulse from the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
 passed 1 mm (the surface's from the dumps for a run whose series has no surface layer), the
