@@ -67,6 +67,8 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
                 share_ax.plot([strength], [max(shares)], marker, color=colour, ms=9, **ring)
     for name, (marker, colour) in MARKERS.items():
         inrush_ax.plot([], [], marker, color=colour, label=name)
+    if any(row["regime"] not in MARKERS for row in drawn):
+        inrush_ax.plot([], [], "x", color="k", label="unfinished (inrush so far)")
     inrush_ax.plot([], [], "o", color="w", markeredgecolor="k", markeredgewidth=2.0, label="the paper's sequence")
     if drawn:
         inrush_ax.set(xscale="log", yscale="log")
