@@ -232,9 +232,8 @@ def _check_ranks(built_on: int | None, folder: pathlib.Path, comm) -> None:
         return
     warnings.warn(
         f"{folder} was built on {built_on} rank{'s' if built_on > 1 else ''} and is reused on {ranks}: the bed is "
-        f"the {built_on}-rank sample of this config, not the one {ranks} would build (a bed and the run "
-        "from it differ with the rank count in their last bits; near a change of regime that can change "
-        "the outcome: the quick preset at 14 N erodes from its 1-rank bed and stands on its 2-rank one). "
+        f"the {built_on}-rank sample of this config, not the one {ranks} would build (a bed differs with "
+        "the rank count in its last bits, and near a change of regime so can the outcome of a run on it). "
         "A new --cache builds this rank count's own bed.", BedFromOtherRanks, stacklevel=3)
 
 

@@ -4,7 +4,8 @@ Nothing here runs LAMMPS. The disk count is that of the packing (drawn from the 
 seed before any DEM work) less the tunnel's core, by its share of the box's area (within
 about 1 % of the bed's); the cost comes from a measured throughput in atom-steps
 per second of one core, by default :data:`MEASURED`, or one read from a ``bench/run``
-result or from a run on the host at hand (:func:`throughput_from_run`). Units: seconds, bytes, core-hours.
+result or from a run on the host at hand (:func:`throughput_from_run`). Units: seconds,
+bytes, core-hours.
 
 Examples
 --------

@@ -3,8 +3,9 @@
 ``python -m cavein.coupling.study.strength_map DIR`` reads every finished (or stopped) case of the
 sweep folder ``DIR`` and writes ``DIR/strength_map.json`` and ``DIR/strength_map.md``, one row
 a case: bonds broken, inrush at 0.5, 1 and 2 s and at the end, the crown load's arch cycles
-and the cave's height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg sectors, and the
-largest single crown sector) with each impact's duration and impulse from the sampled loads,
+and the cave's height, the crown impacts read two ways (the mean of the 330, 0 and 30 deg
+sectors, and the largest single crown sector) with each impact's duration and impulse from
+the sampled loads,
 how the soil fell (the heaviest bonded cluster of falling disks), when each monitoring layer
 passed 1 mm (the surface's from the dumps for a run whose series has no surface layer), the
 240 and 60-120 deg loads against their first interval, the ring, the face number
@@ -447,6 +448,15 @@ def markdown_table(rows: list[CaseOutcome]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def _label_order(label: str) -> tuple:
+    """Bond labels by unit, then by strength ("10 N" before "14 N" before "36 Pa")."""
+    number, _, rest = label.partition(" ")
+    try:
+        return rest, float(number)
+    except ValueError:
+        return label, 0.0
+
+
 def regimes_over_seeds(rows: list[CaseOutcome]) -> str:
     """A markdown table of how many beds (packing seeds) ended in each regime at each bond
     strength, and on which the face eroded (any regime but ``face stands``), for a sweep
@@ -466,12 +476,9 @@ def regimes_over_seeds(rows: list[CaseOutcome]) -> str:
     done = [r for r in rows if r.regime in REGIMES]
     if len({r.seed for r in done}) < 2:
         return ""
-    def strength(label: str) -> tuple:
-        parts = label.split()
-        return (parts[1:], float(parts[0])) if parts and parts[0].replace(".", "", 1).isdigit() else (parts, 0.0)
     lines = ["| bond | beds | " + " | ".join(REGIMES) + " | face eroded (seeds) |",
              "|" + "---|" * (len(REGIMES) + 3)]
-    for bond in sorted({r.bond for r in done}, key=strength):
+    for bond in sorted({r.bond for r in done}, key=_label_order):
         here = [r for r in done if r.bond == bond]
         eroding = sorted(r.seed for r in here if r.regime != "face stands")
         counts = " | ".join(str(sum(r.regime == name for r in here)) for name in REGIMES)
