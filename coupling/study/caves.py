@@ -118,6 +118,12 @@ class OpeningSoil:
     period_s: float             #: from the dump before the last to the last
 
 
+def opening_chord(tunnel, opening_deg: tuple[float, float]) -> float:
+    """The chord of the opening's arc on the wall (m)."""
+    start, end = opening_deg
+    return 2.0 * tunnel.radius * math.sin(math.radians((end - start) % 360.0) / 2.0)
+
+
 def opening_midpoint(tunnel, opening_deg: tuple[float, float]) -> tuple[float, float]:
     """The midpoint of the opening's arc on the wall (m; angles clockwise from the crown)."""
     start, end = opening_deg

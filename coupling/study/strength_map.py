@@ -45,7 +45,8 @@ from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
 from cavein.coupling.output.snapshots import read_snapshot
 from cavein.coupling.report.run_data import RunData
-from cavein.coupling.study.caves import cave_height, falling_between, opening_midpoint, soil_at_opening
+from cavein.coupling.study.caves import (cave_height, falling_between, opening_chord, opening_midpoint,
+                                         soil_at_opening)
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.summary import hinge_order
 
@@ -240,12 +241,6 @@ def _falling_at(run: RunData, t: float, density: float, drop: float) -> dict:
                 largest_falling_cluster_kg_per_m=soil.largest_cluster_kg_per_m)
 
 
-def opening_chord(strata) -> float:
-    """The chord of the opening's arc (m)."""
-    start, end = strata.opening_deg
-    return 2 * strata.tunnel_geometry.radius * math.sin(math.radians((end - start) % 360.0) / 2)
-
-
 def _opening_soil(run: RunData) -> dict | None:
     """The soil within ``OPENING_SOIL_CHORDS`` chords of the opening in the run's last dump
     (:func:`cavein.coupling.study.caves.soil_at_opening`); None without two dumps and snapshots."""
@@ -255,7 +250,7 @@ def _opening_soil(run: RunData) -> dict | None:
     start = run.nearest_snapshot(run.snapshots[0][0]).contacts
     end = run.nearest_snapshot(last.time_s).contacts
     centre = opening_midpoint(run.strata.tunnel_geometry, run.strata.opening_deg)
-    return asdict(soil_at_opening(before, last, start, end, centre, OPENING_SOIL_CHORDS * opening_chord(run.strata)))
+    return asdict(soil_at_opening(before, last, start, end, centre, OPENING_SOIL_CHORDS * opening_chord(run.strata.tunnel_geometry, run.strata.opening_deg)))
 
 
 def ring_again(folder: pathlib.Path, ring_config: pathlib.Path) -> dict | None:
@@ -397,7 +392,7 @@ def _crown_and_invert_first(ring: dict | None) -> bool:
 
 def regime(time_s, inrush, cave_height_m: float, impacts: list[Impact], strata, mean_diameter: float) -> str:
     """``face stands``, ``blocks`` or ``grain rain``, by the rules of the module's docstring."""
-    chord = opening_chord(strata)
+    chord = opening_chord(strata.tunnel_geometry, strata.opening_deg)
     recent = np.asarray(time_s) >= time_s[-1] - STANDING_WINDOW_S
     growth = float(inrush[-1] - inrush[recent][0])
     if growth <= STANDING_GROWTH * max(float(inrush[-1]), 1e-12) and cave_height_m < chord:

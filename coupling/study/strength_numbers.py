@@ -28,6 +28,7 @@ from cavein.coupling.engines.darcy_numpy import seepage_force
 from cavein.coupling.flow.water import GAMMA_W
 from cavein.coupling.leakage.flow import cell_fields, flow_setup, solve_flow
 from cavein.coupling.flow.permeability import porosity_3d_from_area
+from cavein.coupling.study.caves import opening_chord
 
 
 @dataclass(frozen=True)
@@ -67,8 +68,7 @@ def face_seepage(config: RunConfig, bed_area_porosity: float = 0.2) -> FaceSeepa
     _, pressure = solve_flow(setup, conductivity, True, "direct")
     particles = config.strata.particles
     mean_diameter = 0.5 * (particles.d_min + particles.d_max)
-    start, end = config.strata.opening_deg
-    chord = 2.0 * config.strata.tunnel_geometry.radius * math.sin(math.radians((end - start) % 360.0) / 2.0)
+    chord = opening_chord(config.strata.tunnel_geometry, config.strata.opening_deg)
     return FaceSeepage(gradient=_mean_gradient(config, setup, pressure, mean_diameter),
                        mean_diameter=mean_diameter,
                        porosity=float(porosity_3d_from_area(bed_area_porosity)),
