@@ -87,7 +87,7 @@ def test_resume_continues_a_run_killed_in_its_bed_build(tmp_path):
     assert series.rows == config.intervals + 1 and series["time_s"][0] == 0.0
 
 
-def test_a_bed_killed_while_it_comes_to_rest_continues_from_its_checkpoint(tmp_path):
+def test_a_bed_killed_while_it_comes_to_rest_continues_from_its_checkpoint(tmp_path, bed_cache):
     # The tiny preset's rest under viscous damping runs about 0.15 s: several checkpoints. (A
     # bonded bed comes to rest within a thousand steps, too soon to be killed on the way; its
     # bonds are in the restart, as in at_rest.restart: test_bonded_contact reads them back.)
@@ -100,7 +100,7 @@ def test_a_bed_killed_while_it_comes_to_rest_continues_from_its_checkpoint(tmp_p
     assert (folder / "rest.resume.log").is_file()
     assert not any((folder / name).exists() for name in (*beds.REST_CHECKPOINTS, beds.REST_RECORD))
     assert "halt condition for fix-id at_rest met" in (folder / "rest.resume.log").read_text()
-    whole = beds.build_bed(strata, tmp_path / "whole")
+    whole = beds.build_bed(strata, bed_cache)   # the uninterrupted build, shared with other tests
     # The same bed until the kill; from the checkpoint on, the resumed rest is another member
     # of the ensemble (LAMMPS rebuilds its neighbour lists), so its sector loads differ as
     # chaotic members do (on the tiny bed up to a tenth of the largest; the seed-to-seed

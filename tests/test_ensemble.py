@@ -210,9 +210,9 @@ TINY_SHORT_S = 0.03
 
 
 @pytest.fixture(scope="module")
-def tiny_ensemble(tmp_path_factory):
-    """``cavein ensemble`` on the tiny preset cut to 0.03 s, seeds 1 and 2 (about 5 min on the
-    shared 2 cores, 2026-12-23; most of it the two beds)."""
+def tiny_ensemble(tmp_path_factory, bed_cache):
+    """``cavein ensemble`` on the tiny preset cut to 0.03 s, seeds 1 and 2, on the session's
+    bed cache (most of the time is the two beds, which other tests share)."""
     from cavein.coupling.cli import main
 
     folder = tmp_path_factory.mktemp("ensemble")
@@ -220,7 +220,8 @@ def tiny_ensemble(tmp_path_factory):
     assert f"duration_s = {TINY_SHORT_S}" in text
     config = folder / "tiny_short.toml"
     config.write_text(text)
-    assert main(["ensemble", str(config), "--seeds", "1,2", "--out", str(folder / "out"), "--quiet"]) == 0
+    assert main(["ensemble", str(config), "--seeds", "1,2", "--out", str(folder / "out"),
+                 "--cache", str(bed_cache), "--quiet"]) == 0
     return folder / "out", config
 
 
@@ -259,21 +260,21 @@ def test_tiny_ensemble_end_to_end(tiny_ensemble):
     np.testing.assert_allclose(ds["at_rest_kpa"].mean("seed").values, rest["mean_kpa"], rtol=1e-12)
 
 
-def test_tiny_ensemble_skips_finished_members(tiny_ensemble, capsys):
+def test_tiny_ensemble_skips_finished_members(tiny_ensemble, bed_cache, capsys):
     from cavein.coupling.cli import main
 
     out, config = tiny_ensemble
     stamp = [(out / member_name(s) / "summary.json").stat().st_mtime_ns for s in (1, 2)]
-    assert main(["ensemble", str(config), "--seeds", "1-2", "--out", str(out)]) == 0
+    assert main(["ensemble", str(config), "--seeds", "1-2", "--out", str(out), "--cache", str(bed_cache)]) == 0
     assert capsys.readouterr().out.count("finished before: skipped") == 2
     assert [(out / member_name(s) / "summary.json").stat().st_mtime_ns for s in (1, 2)] == stamp
 
 
-def test_at_rest_only_ensemble_reuses_the_beds_and_agrees(tiny_ensemble, tmp_path):
+def test_at_rest_only_ensemble_reuses_the_beds_and_agrees(tiny_ensemble, bed_cache, tmp_path):
     from cavein.coupling.cli import main
 
     out, config = tiny_ensemble
-    assert main(["ensemble", str(config), "--seeds", "1,2", "--at-rest", "--cache", str(out / "beds"),
+    assert main(["ensemble", str(config), "--seeds", "1,2", "--at-rest", "--cache", str(bed_cache),
                  "--out", str(tmp_path / "rest"), "--quiet"]) == 0
     rest = json.loads((tmp_path / "rest" / "ensemble.json").read_text())
     full = json.loads((out / "ensemble.json").read_text())
