@@ -118,7 +118,13 @@ def integrate(model: RingModel, u, state: ModelState, base: LoadLevel, target: L
 
 
 def _step(model, M, C, q, v, a, r0, state, base, target, lam1, dt, alpha, beta, gamma):
-    """One HHT step by Newton; returns (q, v, a, evaluation) at the end or None."""
+    """One HHT step by Newton; returns (q, v, a, evaluation) at the end or None.
+
+    A correction of more than half the ring's radius ends the attempt at once, as in
+    :func:`cavein.structural.static.newton`: such an iteration is diverging (it went on to
+    metres within a few more), and the step is retried in halves. Running it to
+    ``max_iterations`` first cost four fifths of a sampled history's evaluations.
+    """
     sc = model.config.solver
     q1 = q + dt * v + 0.5 * dt ** 2 * a
     e0 = None
@@ -129,7 +135,7 @@ def _step(model, M, C, q, v, a, r0, state, base, target, lam1, dt, alpha, beta, 
         res = M @ a1 + C @ ((1 + alpha) * v1 - alpha * v) + (1 + alpha) * ev.residual - alpha * r0
         K = M / (beta * dt ** 2) + (1 + alpha) * gamma / (beta * dt) * C + (1 + alpha) * ev.tangent
         dq = _solve(K.tocsc(), -res)
-        if dq is None:
+        if dq is None or np.abs(model.T @ dq).max() > 0.5 * model.mesh.radius:
             return None
         q1 = q1 + dq
         energy = abs(float(dq @ res))

@@ -50,3 +50,37 @@ def test_mass_damping_decays_the_breathing_mode_at_its_ratio():
     expected = np.exp(-zeta_b * omega_b * period)
     print(f"amplitude ratio over one period {second / first:.4f}, expected {expected:.4f}")
     assert second / first == pytest.approx(expected, abs=0.01)
+
+
+def test_a_diverging_newton_correction_ends_the_attempt_at_once(monkeypatch):
+    # The step is then retried in halves; iterating a diverging correction to max_iterations
+    # (it reached metres within a few) cost four fifths of a sampled ring history's time.
+    import cavein.structural.dynamic as dynamic
+
+    cfg = RingConfig(joints=Joints(model="rigid"), soil=Soil(springs=False), lining=Lining(section="elastic"),
+                     layout=Layout((60.0,) * 6, 0.0), solver=Solver(elements=48))
+    model = RingModel(cfg, supports="symmetric")
+    radius = cfg.geometry.centre_radius
+    calls = {"evaluate": 0}
+    evaluate = model.evaluate
+
+    def counted(*args, **kwargs):
+        calls["evaluate"] += 1
+        return evaluate(*args, **kwargs)
+
+    monkeypatch.setattr(model, "evaluate", counted)
+    solve = dynamic._solve
+    monkeypatch.setattr(dynamic, "_solve", lambda K, r: np.full_like(solve(K, r), 0.6 * radius))
+    q = np.zeros(model.T.shape[1])
+    mass = dynamic.mass_matrix(model)
+    base, target = LoadLevel.uniform(0.0), LoadLevel.uniform(1e4)
+    r0 = model.evaluate(model.T @ q, model.initial_state(), base, target, 0.0).residual
+    calls["evaluate"] = 0
+    out = dynamic._step(model, mass, 0 * mass, q, q, q, r0, model.initial_state(), base, target, 1.0, 1e-5,
+                        -0.1, 0.3025, 0.6)
+    assert out is None and calls["evaluate"] == 1
+    # A correction within half the radius is iterated on as before.
+    monkeypatch.setattr(dynamic, "_solve", solve)
+    out = dynamic._step(model, mass, 0 * mass, q, q, q, r0, model.initial_state(), base, target, 1.0, 1e-5,
+                        -0.1, 0.3025, 0.6)
+    assert out is not None
