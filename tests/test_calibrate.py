@@ -199,3 +199,28 @@ def test_cli_calibrates_soil_b(tmp_path, capsys):
     assert record["fit"]["cohesion"] == pytest.approx(1810.0, rel=0.15)
     assert record["fit"]["friction_angle_deg"] == pytest.approx(35.56, rel=0.15)
     assert "Mohr-Coulomb" in capsys.readouterr().out
+
+
+def test_fit_standard_errors_are_those_of_least_squares_and_match_the_scatter_of_refits():
+    from scipy import stats
+
+    kp = math.tan(math.radians(45 + 40.0 / 2)) ** 2
+    sigma3 = np.repeat([2e3, 5e3, 10e3], 3)
+    rng = np.random.default_rng(7)
+    noise = 300.0
+    sigma1 = kp * sigma3 + 2 * 200.0 * math.sqrt(kp) + rng.normal(0.0, noise, sigma3.size)
+    fit = mohr_coulomb_fit(sigma3, sigma1)
+    line = stats.linregress(sigma3, sigma1)
+    # The intercept's and the slope's standard errors (and their covariance, -mean(sigma3)
+    # times the slope's variance), carried to c and phi.
+    dc_db, dc_dk = 1 / (2 * math.sqrt(line.slope)), -line.intercept / (4 * line.slope ** 1.5)
+    variance = (dc_db ** 2 * line.intercept_stderr ** 2 + dc_dk ** 2 * line.stderr ** 2
+                - 2 * dc_db * dc_dk * sigma3.mean() * line.stderr ** 2)
+    assert fit.cohesion_standard_error == pytest.approx(math.sqrt(variance), rel=1e-9)
+    assert fit.friction_angle_standard_error_deg == pytest.approx(
+        math.degrees(line.stderr / ((1 + line.slope) * math.sqrt(line.slope))), rel=1e-9)
+    # Over many draws of the same scatter, the fitted c spreads as the standard error says.
+    refits = [mohr_coulomb_fit(sigma3, kp * sigma3 + 2 * 200.0 * math.sqrt(kp) + rng.normal(0.0, noise, sigma3.size))
+              for _ in range(2000)]
+    spread = np.std([f.cohesion for f in refits])
+    assert np.mean([f.cohesion_standard_error for f in refits]) == pytest.approx(spread, rel=0.1)

@@ -129,7 +129,12 @@ class BiaxialResult:
 
 @dataclass(frozen=True)
 class MohrCoulombFit:
-    """The line ``sigma1 = kp sigma3 + b`` fitted to the peaks; c in Pa, phi in degrees."""
+    """The line ``sigma1 = kp sigma3 + b`` fitted to the peaks; c in Pa, phi in degrees.
+
+    The standard errors are the least-squares ones from the scatter of the peaks about the
+    line (n - 2 degrees of freedom), carried to c and phi to first order: a c smaller than
+    its standard error is not told apart from none by these tests.
+    """
 
     cohesion: float
     friction_angle_deg: float
@@ -137,6 +142,8 @@ class MohrCoulombFit:
     intercept: float
     r_squared: float
     residuals: tuple[float, ...]
+    cohesion_standard_error: float = 0.0
+    friction_angle_standard_error_deg: float = 0.0
 
 
 def _positive_array(name: str, values) -> np.ndarray:
@@ -160,6 +167,8 @@ def mohr_coulomb_fit(sigma3, sigma1) -> MohrCoulombFit:
     >>> fit = mohr_coulomb_fit(s3, [kp * s + 2 * 1810 * math.sqrt(kp) for s in s3])
     >>> round(fit.cohesion, 6), round(fit.friction_angle_deg, 6), round(fit.r_squared, 9)
     (1810.0, 35.56, 1.0)
+    >>> round(fit.cohesion_standard_error, 6)
+    0.0
     """
     s3 = _positive_array("sigma3", sigma3)
     s1 = _positive_array("sigma1", sigma1)
@@ -167,16 +176,24 @@ def mohr_coulomb_fit(sigma3, sigma1) -> MohrCoulombFit:
         raise ValueError(f"sigma1 has {s1.size} values but sigma3 has {s3.size}")
     if np.ptp(s3) <= 0:
         raise ValueError("sigma3 must hold at least two different confining stresses")
-    kp, intercept = np.polyfit(s3, s1, 1)
+    design = np.column_stack([s3, np.ones_like(s3)])
+    (kp, intercept), *_ = np.linalg.lstsq(design, s1, rcond=None)
     if kp <= 0:
         raise ValueError(f"peak sigma1 falls with sigma3 (slope Kp = {kp:.4g}): no Mohr-Coulomb fit")
     residuals = s1 - (kp * s3 + intercept)
     total = float(np.sum((s1 - s1.mean()) ** 2))
     r_squared = 1.0 - float(np.sum(residuals ** 2)) / total if total > 0 else 1.0
     phi = 2.0 * math.degrees(math.atan(math.sqrt(kp))) - 90.0
-    return MohrCoulombFit(cohesion=float(intercept / (2.0 * math.sqrt(kp))), friction_angle_deg=phi,
+    covariance = float(residuals @ residuals) / (s1.size - 2) * np.linalg.inv(design.T @ design)
+    root = math.sqrt(kp)
+    # c = b / (2 sqrt(kp)) and phi = 2 atan(sqrt(kp)) - 90 deg, linearised about the fit.
+    dc = np.array([-intercept / (4.0 * kp * root), 1.0 / (2.0 * root)])
+    dphi = math.degrees(1.0 / ((1.0 + kp) * root))
+    return MohrCoulombFit(cohesion=float(intercept / (2.0 * root)), friction_angle_deg=phi,
                           kp=float(kp), intercept=float(intercept), r_squared=r_squared,
-                          residuals=tuple(float(r) for r in residuals))
+                          residuals=tuple(float(r) for r in residuals),
+                          cohesion_standard_error=float(math.sqrt(max(dc @ covariance @ dc, 0.0))),
+                          friction_angle_standard_error_deg=float(dphi * math.sqrt(max(covariance[0, 0], 0.0))))
 
 
 def peak_of_history(history: np.ndarray, smooth: int) -> tuple[int, np.ndarray]:

@@ -57,12 +57,14 @@ def summary(calibration: Calibration) -> str:
                      f"{t.peak_strain:.4f}; porosity {t.porosity:.3f}, bonds {t.bonds_created} -> "
                      f"{t.bonds_at_peak} at peak, I = {t.inertial_number:.1e}, {t.seconds:.0f} s")
     f = calibration.fit
-    lines.append(f"Mohr-Coulomb: c = {f.cohesion / 1e3:.3f} kPa, phi = {f.friction_angle_deg:.2f} deg, "
+    lines.append(f"Mohr-Coulomb: c = {f.cohesion / 1e3:.3f} +- {f.cohesion_standard_error / 1e3:.3f} kPa, "
+                 f"phi = {f.friction_angle_deg:.2f} +- {f.friction_angle_standard_error_deg:.2f} deg, "
                  f"R^2 = {f.r_squared:.4f}, residuals {', '.join(f'{r / 1e3:+.3f}' for r in f.residuals)} kPa; "
                  f"{calibration.seconds:.0f} s in all")
     r = calibration.residual_fit
-    lines.append(f"residual (last quarter of loading): c = {r.cohesion / 1e3:.3f} kPa, "
-                 f"phi = {r.friction_angle_deg:.2f} deg, R^2 = {r.r_squared:.4f}")
+    lines.append(f"residual (last quarter of loading): c = {r.cohesion / 1e3:.3f} +- "
+                 f"{r.cohesion_standard_error / 1e3:.3f} kPa, phi = {r.friction_angle_deg:.2f} +- "
+                 f"{r.friction_angle_standard_error_deg:.2f} deg, R^2 = {r.r_squared:.4f}")
     return "\n".join(lines)
 
 
