@@ -29,7 +29,7 @@ from scipy.sparse.linalg import spsolve
 from skfem import BilinearForm
 
 from cavein.structural.model import Evaluation, LoadLevel, ModelState, RingModel
-from cavein.structural.static import _solve
+from cavein.structural.static import _diverging, _solve
 
 
 @BilinearForm
@@ -135,7 +135,7 @@ def _step(model, M, C, q, v, a, r0, state, base, target, lam1, dt, alpha, beta, 
         res = M @ a1 + C @ ((1 + alpha) * v1 - alpha * v) + (1 + alpha) * ev.residual - alpha * r0
         K = M / (beta * dt ** 2) + (1 + alpha) * gamma / (beta * dt) * C + (1 + alpha) * ev.tangent
         dq = _solve(K.tocsc(), -res)
-        if dq is None or np.abs(model.T @ dq).max() > 0.5 * model.mesh.radius:
+        if dq is None or _diverging(model, model.T @ dq):
             return None
         q1 = q1 + dq
         energy = abs(float(dq @ res))

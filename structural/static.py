@@ -48,6 +48,12 @@ class PathResult:
     steps: int
 
 
+def _diverging(model: RingModel, du) -> bool:
+    """A Newton correction ``du`` (full dofs) of more than half the ring's radius: the
+    iteration is leaving the ring's scale, not converging."""
+    return bool(np.abs(du).max() > 0.5 * model.mesh.radius)
+
+
 def _solve(K, r):
     try:
         x = splu(K).solve(r)
@@ -78,7 +84,7 @@ def newton(model: RingModel, u, state, base, target, lam, tol=1e-10, max_iter=30
         if dq is None:
             return None
         du = model.T @ dq
-        if np.abs(du).max() > 0.5 * scale:
+        if _diverging(model, du):
             return None
         s0 = float(dq @ ev.residual)
         energy = abs(s0)
