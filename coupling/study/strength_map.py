@@ -250,7 +250,8 @@ def _opening_soil(run: RunData) -> dict | None:
     start = run.nearest_snapshot(run.snapshots[0][0]).contacts
     end = run.nearest_snapshot(last.time_s).contacts
     centre = opening_midpoint(run.strata.tunnel_geometry, run.strata.opening_deg)
-    return asdict(soil_at_opening(before, last, start, end, centre, OPENING_SOIL_CHORDS * opening_chord(run.strata.tunnel_geometry, run.strata.opening_deg)))
+    radius = OPENING_SOIL_CHORDS * opening_chord(run.strata.tunnel_geometry, run.strata.opening_deg)
+    return asdict(soil_at_opening(before, last, start, end, centre, radius))
 
 
 def ring_again(folder: pathlib.Path, ring_config: pathlib.Path) -> dict | None:
