@@ -1,7 +1,9 @@
-"""``cavein calibrate CONFIG [--out DIR] [--stresses-kpa ...]``: biaxial tests and their c, phi.
+"""``cavein calibrate CONFIG [--out DIR] [--stresses-kpa ...] [--tests biaxial tension]``: the soil's c, phi and tension.
 
-CONFIG is a TOML file whose ``[strata.*]`` tables describe the soil (``examples/strata``);
-the Mohr-Coulomb fit and every test go to ``DIR/calibration.json``.
+CONFIG is a TOML file whose ``[strata.*]`` tables describe the soil (``examples/strata``).
+Biaxial tests give the Mohr-Coulomb fit; direct tension tests (``--tests tension``, one per
+packing, bonded at ``--bonding-stress-kpa`` and unloaded before the pull) give the tension
+the bonds carry. Every test goes to ``DIR/calibration.json``.
 
 Examples
 --------
@@ -9,8 +11,8 @@ Examples
 >>> parser = argparse.ArgumentParser(prog="cavein")
 >>> register(parser.add_subparsers(dest="command"))
 >>> args = parser.parse_args(["calibrate", "soil_B.toml", "--stresses-kpa", "2", "5", "10"])
->>> args.func.__name__, args.stresses_kpa, str(args.out), args.packings
-('run', [2.0, 5.0, 10.0], 'None', 1)
+>>> args.func.__name__, args.stresses_kpa, str(args.out), args.packings, args.tests
+('run', [2.0, 5.0, 10.0], 'None', 1, ['biaxial'])
 """
 from __future__ import annotations
 
@@ -19,10 +21,12 @@ import json
 import os
 import pathlib
 import sys
+from dataclasses import asdict
 
 from cavein.coupling.config.strata import strata_from_toml
 from cavein.coupling.output.atomic import atomic_path
 from cavein.coupling.strata.calibrate import DEFAULT_STRESSES, BiaxialSettings, Calibration, calibrate
+from cavein.coupling.strata.tension import TensileStrength, TensionSettings, tensile_strength
 from cavein.structural.tomlio import read_toml_file
 
 
@@ -68,23 +72,57 @@ def summary(calibration: Calibration) -> str:
     return "\n".join(lines)
 
 
+def tension_summary(strength: TensileStrength) -> str:
+    """Readable lines: one per direct tension test, then the mean tensile strength (kPa)."""
+    lines = []
+    for t in strength.tests:
+        lines.append(f"seed {t.packing_seed}: bonded at {t.bonding_stress / 1e3:g} kPa, bonds {t.bonds_created} -> "
+                     f"{t.bonds_at_start} after unloading; tension {t.tensile_strength / 1e3:.4f} kPa at axial strain "
+                     f"{t.peak_strain:.2e} ({t.broken_in_tension} broken in tension, {t.broken_in_shear} in shear "
+                     f"by then), {t.seconds:.0f} s")
+    error = "" if strength.standard_error != strength.standard_error else f" +- {strength.standard_error / 1e3:.4f}"
+    lines.append(f"tensile strength: {strength.mean / 1e3:.4f}{error} kPa over {len(strength.tests)} "
+                 f"packing(s); {strength.seconds:.0f} s in all")
+    return "\n".join(lines)
+
+
 def run(args: argparse.Namespace) -> int:
     """Handler of ``cavein calibrate``: 0 on success, 2 on bad input."""
     if args.out is None:
         args.out = pathlib.Path("runs") / pathlib.Path(args.config).stem
+    tests = getattr(args, "tests", ["biaxial"])
     try:
         config = read_strata(pathlib.Path(args.config))
         stresses = [1e3 * s for s in args.stresses_kpa]
         if len(stresses) < 3 or min(stresses) <= 0:
             raise ValueError(f"--stresses-kpa needs three or more values > 0, got {args.stresses_kpa}")
         settings = BiaxialSettings(packings=args.packings)
+        bonding = getattr(args, "bonding_stress_kpa", 2.0)
+        if not 0 < bonding <= 100:
+            raise ValueError(f"--bonding-stress-kpa = {bonding!r} must lie in (0, 100] kPa")
+        tension = TensionSettings(preparation=settings,
+                                  bonding_stress=1e3 * bonding)
+        if "tension" in tests and not config.bonds.enabled:
+            raise ValueError("--tests tension needs a bonded soil ([strata.bonds] enabled = true): "
+                             "disks without bonds carry no tension")
     except (ValueError, OSError) as exc:
         print(f"cavein calibrate: {exc}", file=sys.stderr)
         return 2
-    calibration = calibrate(config, pathlib.Path(args.out), stresses, settings, workers=args.workers)
-    path = write_json(pathlib.Path(args.out) / "calibration.json", calibration.as_dict())
+    out = pathlib.Path(args.out)
+    record: dict = {}
+    printed = []
+    if "biaxial" in tests:
+        calibration = calibrate(config, out, stresses, settings, workers=args.workers)
+        record.update(calibration.as_dict())
+        printed.append(summary(calibration))
+    if "tension" in tests:
+        strength = tensile_strength(config, out / "tension", tension, workers=args.workers)
+        record.setdefault("config", asdict(config))
+        record["tension"] = strength.as_dict()
+        printed.append(tension_summary(strength))
+    path = write_json(out / "calibration.json", record)
     if not args.quiet:
-        print(summary(calibration))
+        print("\n".join(printed))
     print(f"wrote {path}")
     return 0
 
@@ -104,4 +142,9 @@ def register(subparsers) -> None:
                    help="tests run at once, one process each (default: up to the number of cores)")
     p.add_argument("--packings", type=int, default=1,
                    help="packings (particle seeds) tested at every stress, all fitted together (default 1)")
+    p.add_argument("--tests", nargs="+", choices=("biaxial", "tension"), default=["biaxial"],
+                   help="biaxial: compression tests and their c, phi (default); tension: one direct tension "
+                        "test per packing, the tension the bonds carry once unloaded")
+    p.add_argument("--bonding-stress-kpa", type=float, default=2.0,
+                   help="tension tests: the stress the cell is bonded at, then unloaded from (kPa, > 0; default 2)")
     p.set_defaults(func=run)
