@@ -268,3 +268,17 @@ def test_the_largest_block_is_the_width_where_the_arch_number_is_one():
     wider, more = largest_block(500.0, 40.0, 10.2e3, 4.47, 0.00375)
     assert wider == pytest.approx(2 * width) and more == pytest.approx(4 * disks)
     assert disks == pytest.approx(width ** 2 * 0.8 / (math.pi * 0.00375 ** 2 / 4))
+
+
+def test_a_hanging_block_is_as_wide_as_the_tension_over_its_load_carries():
+    from cavein.coupling.flow.water import GAMMA_W
+    from cavein.coupling.study.strength_numbers import largest_hanging_block
+
+    width, disks = largest_hanging_block(800.0, 10.2e3, 4.47, 0.00375)
+    # The tension across the top of the block carries its buoyant weight and the seepage.
+    assert 800.0 * width == pytest.approx((10.2e3 + 4.47 * GAMMA_W) * width ** 2)
+    wider, more = largest_hanging_block(1600.0, 10.2e3, 4.47, 0.00375)
+    assert wider == pytest.approx(2 * width) and more == pytest.approx(4 * disks)
+    assert largest_hanging_block(0.0, 10.2e3, 4.47, 0.00375) == (0.0, 0.0)
+    with pytest.raises(ValueError, match="tensile_strength"):
+        largest_hanging_block(-1.0, 10.2e3, 4.47, 0.00375)

@@ -93,6 +93,10 @@ def arch_number(cohesion: float, friction_angle_deg: float, buoyant_unit_weight:
     return unconfined_strength(cohesion, friction_angle_deg) / ((buoyant_unit_weight + gradient * GAMMA_W) * width)
 
 
+def _disks_in_square(width: float, mean_diameter: float, area_porosity: float) -> float:
+    return width ** 2 * (1.0 - area_porosity) / (math.pi * mean_diameter ** 2 / 4.0)
+
+
 def largest_block(cohesion: float, friction_angle_deg: float, buoyant_unit_weight: float, gradient: float,
                   mean_diameter: float, area_porosity: float = 0.2) -> tuple[float, float]:
     """The widest square block the soil's strength can hold together under its own buoyant
@@ -109,4 +113,25 @@ def largest_block(cohesion: float, friction_angle_deg: float, buoyant_unit_weigh
     (8.1, 4.8)
     """
     width = unconfined_strength(cohesion, friction_angle_deg) / (buoyant_unit_weight + gradient * GAMMA_W)
-    return width, width ** 2 * (1.0 - area_porosity) / (math.pi * mean_diameter ** 2 / 4.0)
+    return width, _disks_in_square(width, mean_diameter, area_porosity)
+
+
+def largest_hanging_block(tensile_strength: float, buoyant_unit_weight: float, gradient: float,
+                          mean_diameter: float, area_porosity: float = 0.2) -> tuple[float, float]:
+    """The widest square block that hangs from the roof by the tension across its top:
+    ``sigma_t B = (gamma' + i gamma_w) B^2``, so ``B = sigma_t / (gamma' + i gamma_w)`` (m),
+    and the mean disks in it. ``tensile_strength`` (Pa) is the direct tension test's
+    (:mod:`cavein.coupling.strata.tension`), which no friction props up.
+
+    Examples
+    --------
+    The 1.27 kPa that a 23.5 mm block of 40 disks needs under gamma' = 10.2 kN/m^3, i = 4.47:
+
+    >>> width, disks = largest_hanging_block(1270.0, 10.2e3, 4.47, 0.00375)
+    >>> round(width * 1e3, 1), round(disks)
+    (23.5, 40)
+    """
+    if not tensile_strength >= 0:
+        raise ValueError(f"tensile_strength = {tensile_strength!r} must be >= 0 Pa")
+    width = tensile_strength / (buoyant_unit_weight + gradient * GAMMA_W)
+    return width, _disks_in_square(width, mean_diameter, area_porosity)
