@@ -29,6 +29,7 @@ def test_a_case_is_read_with_its_unloading_number(tmp_path):
     assert case.bond_strength == 8.0 and case.bonding_stress == 2e3
     assert case.mean_diameter == pytest.approx(0.00375)
     assert case.tensile_strength == pytest.approx(100.0) and case.bonds_kept == (0.7, 0.8)
+    assert case.per_packing == (90.0, 110.0)
     # Bond strength over the mean contact force per metre at the bonding stress.
     assert case.unloading_number == pytest.approx(8.0 / (2e3 * 0.00375))
     assert case.tension_per_newton == pytest.approx(12.5)

@@ -40,7 +40,8 @@ mean gradient within the opening's chord."""
 @dataclass(frozen=True)
 class TensionCase:
     """One soil's direct tension tests (SI units); ``bonds_kept``: the least and largest share
-    of the bonds intact after unloading, over the packings."""
+    of the bonds intact after unloading, over the packings; ``per_packing``: each test's
+    tension (Pa)."""
 
     name: str
     bond_strength: float
@@ -49,6 +50,7 @@ class TensionCase:
     tensile_strength: float
     standard_error: float
     bonds_kept: tuple[float, float]
+    per_packing: tuple[float, ...] = ()
 
     @property
     def unloading_number(self) -> float:
@@ -82,7 +84,8 @@ def read_case(path: pathlib.Path) -> TensionCase:
                        bonding_stress=float(tension["settings"]["bonding_stress"]),
                        mean_diameter=0.5 * (particles["d_min"] + particles["d_max"]),
                        tensile_strength=float(tension["mean_pa"]), standard_error=float(tension["standard_error_pa"]),
-                       bonds_kept=(min(kept), max(kept)) if kept else (float("nan"), float("nan")))
+                       bonds_kept=(min(kept), max(kept)) if kept else (float("nan"), float("nan")),
+                       per_packing=tuple(float(t["tensile_strength"]) for t in tension["tests"]))
 
 
 def find_cases(folders) -> list[TensionCase]:
