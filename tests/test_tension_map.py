@@ -33,6 +33,7 @@ def test_a_case_is_read_with_its_unloading_number(tmp_path):
     # Bond strength over the mean contact force per metre at the bonding stress.
     assert case.unloading_number == pytest.approx(8.0 / (2e3 * 0.00375))
     assert case.tension_per_newton == pytest.approx(12.5)
+    assert case.relative_tension == pytest.approx(100.0 * 0.00375 / 8.0)
 
 
 def test_a_strength_given_as_a_stress_acts_on_the_mean_smaller_diameter():
@@ -58,6 +59,7 @@ def test_cases_are_found_and_ordered_and_written(tmp_path):
     assert [(c.bonding_stress, c.bond_strength) for c in cases] == [(2e3, 8.0), (2e3, 20.0), (4e3, 8.0)]
     text = table(cases)
     assert len(text.splitlines()) == 2 + 3 and "| 1.07 |" in text
+    assert all(line.count("|") == 10 for line in text.splitlines())
     paths = write(cases, tmp_path / "out")
     assert [p.name for p in paths] == ["tension_map.json", "tension_map.md", "fig21_tension_map.png"]
     saved = json.loads(paths[0].read_text())

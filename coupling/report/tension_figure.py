@@ -1,6 +1,7 @@
 """The tension a bonded soil keeps once unloaded, against the unloading number
-(:mod:`cavein.coupling.study.tension_map`): per newton of bond strength, and the share of
-the bonds kept, one marker per disk size and bonding stress."""
+(:mod:`cavein.coupling.study.tension_map`): over the bond strength per mean diameter, T / d,
+which makes it a number (a 2D cell whose bonds all hold carries a tension of order T / d), and
+the share of the bonds kept, one marker per disk size and bonding stress."""
 from __future__ import annotations
 
 import pathlib
@@ -20,12 +21,13 @@ def tension_figure(cases, out_dir: pathlib.Path) -> pathlib.Path:
                          key=lambda c: c.unloading_number)
         u = np.array([c.unloading_number for c in members])
         label = f"{diameter * 1e3:.2f} mm disks, bonded at {stress / 1e3:g} kPa"
-        tension_ax.errorbar(u, [c.tension_per_newton for c in members],
-                            yerr=[c.standard_error / c.bond_strength for c in members], fmt=markers[k % len(markers)],
+        scale = np.array([c.bond_strength / c.mean_diameter for c in members])
+        tension_ax.errorbar(u, [c.tensile_strength for c in members] / scale,
+                            yerr=[c.standard_error for c in members] / scale, fmt=markers[k % len(markers)],
                             ls="-", lw=0.8, ms=5, color=f"C{k}", label=label, capsize=2)
         kept_ax.plot(u, [100 * 0.5 * sum(c.bonds_kept) for c in members], marker=markers[k % len(markers)],
                      ls="-", lw=0.8, ms=5, color=f"C{k}", label=label)
-    tension_ax.set(xscale="log", xlabel="unloading number T / (σ_b d)", ylabel="tension kept / bond strength (1/m)",
+    tension_ax.set(xscale="log", xlabel="unloading number T / (σ_b d)", ylabel="tension kept / (T / d)",
                    title="tension after unloading (mean ± standard error over packings)")
     tension_ax.set_ylim(bottom=0.0)
     kept_ax.set(xscale="log", xlabel="unloading number T / (σ_b d)", ylabel="bonds kept after unloading (%)",

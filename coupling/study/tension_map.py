@@ -18,8 +18,8 @@ Examples
 --------
 >>> case = TensionCase(name="8N", bond_strength=8.0, bonding_stress=2e3, mean_diameter=0.00375,
 ...                    tensile_strength=97.0, standard_error=16.0, bonds_kept=(0.75, 0.77))
->>> round(case.unloading_number, 3), round(case.tension_per_newton, 2)
-(1.067, 12.12)
+>>> round(case.unloading_number, 3), round(case.tension_per_newton, 2), round(case.relative_tension, 4)
+(1.067, 12.12, 0.0455)
 """
 from __future__ import annotations
 
@@ -62,6 +62,11 @@ class TensionCase:
         """Tension kept per newton of bond strength (Pa per N, i.e. 1/m)."""
         return self.tensile_strength / self.bond_strength
 
+    @property
+    def relative_tension(self) -> float:
+        """Tension kept over the bond strength per mean diameter, ``sigma_t d / T``: a number."""
+        return self.tensile_strength * self.mean_diameter / self.bond_strength
+
 
 def bond_strength_of(config: dict) -> float:
     """The tensile bond strength (N per metre) of a calibration's ``config`` record. A strength
@@ -101,13 +106,14 @@ def find_cases(folders) -> list[TensionCase]:
 def table(cases: list[TensionCase], load: dict = MODEL_TEST_LOAD) -> str:
     """A markdown table: the tension kept and the tallest block it hangs under ``load``."""
     lines = ["| mean disk (mm) | bonded at (kPa) | bond (N) | unloading number | bonds kept | tension (Pa) "
-             "| per newton (1/m) | tallest hanging block (mm; disks in a square) |", "|" + "---|" * 8]
+             "| per newton (1/m) | over T / d | tallest hanging block (mm; disks in a square) |", "|" + "---|" * 9]
     for c in cases:
         width, disks = largest_hanging_block(max(c.tensile_strength, 0.0), load["buoyant_unit_weight"],
                                              load["gradient"], c.mean_diameter)
         lines.append(f"| {c.mean_diameter * 1e3:.2f} | {c.bonding_stress / 1e3:g} | {c.bond_strength:.3g} | "
                      f"{c.unloading_number:.2f} | {100 * c.bonds_kept[0]:.0f}-{100 * c.bonds_kept[1]:.0f} % | "
                      f"{c.tensile_strength:.3g} ± {c.standard_error:.2g} | {c.tension_per_newton:.3g} | "
+                     f"{c.relative_tension:.3f} | "
                      f"{width * 1e3:.2g} ({disks:.2g}) |")
     return "\n".join(lines)
 
@@ -118,8 +124,8 @@ def write(cases: list[TensionCase], out: pathlib.Path) -> list[pathlib.Path]:
 
     out = pathlib.Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    records = [dict(asdict(c), unloading_number=c.unloading_number, tension_per_newton=c.tension_per_newton)
-               for c in cases]
+    records = [dict(asdict(c), unloading_number=c.unloading_number, tension_per_newton=c.tension_per_newton,
+                    relative_tension=c.relative_tension) for c in cases]
     paths = [out / "tension_map.json", out / "tension_map.md"]
     paths[0].write_text(json.dumps({"load_on_a_hanging_block": MODEL_TEST_LOAD, "cases": records}, indent=1) + "\n")
     paths[1].write_text(table(cases) + "\n")
