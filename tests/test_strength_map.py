@@ -282,3 +282,41 @@ def test_a_hanging_block_is_as_wide_as_the_tension_over_its_load_carries():
     assert largest_hanging_block(0.0, 10.2e3, 4.47, 0.00375) == (0.0, 0.0)
     with pytest.raises(ValueError, match="tensile_strength"):
         largest_hanging_block(-1.0, 10.2e3, 4.47, 0.00375)
+
+
+def _row(name, bond, face_number, regime, inrush):
+    from cavein.coupling.study.strength_map import CaseOutcome
+
+    return CaseOutcome(name=name, bond=bond, end_time_s=2.0, bonds_broken_at_rest=0, bonds_broken_end=0,
+                       bonds_total=1, inrush_kg_per_m={"2": inrush}, arch_cycles=[], cave_height_max_m=0.0,
+                       impacts=[], impacts_grow=None, layer_passes_1mm_s={}, load_240_ratio=None,
+                       load_60_120_ratio=None, ring=None, face_number=face_number, regime=regime, seed=1)
+
+
+def test_a_case_measured_again_replaces_its_earlier_row_and_the_rest_are_kept_in_order():
+    from cavein.coupling.study.strength_map import merge_cases
+
+    earlier = [_row("bond_8N", "8 N", 4.65, "grain rain", 18.3), _row("bond_20N", "20 N", 11.6, "face stands", 0.14)]
+    again = _row("bond_8N", "8 N", 4.65, "grain rain", 25.0)
+    new = _row("bond_13.9N", "13.9 N", 8.1, "face stands", 0.14)
+    rows = merge_cases([new, again], earlier)
+    assert [r.name for r in rows] == ["bond_8N", "bond_13.9N", "bond_20N"]
+    assert rows[0].inrush_kg_per_m == {"2": 25.0}
+
+
+def test_the_map_of_an_empty_sweep_folder_draws_the_cases_measured_before(tmp_path):
+    import json
+    from dataclasses import asdict
+
+    from cavein.coupling.study.strength_map import main
+
+    before = tmp_path / "before.json"
+    before.write_text(json.dumps({"cases": [asdict(_row("bond_8N", "8 N", 4.65, "grain rain", 18.3))]}))
+    sweep = tmp_path / "sweep"
+    sweep.mkdir()
+    assert main([str(sweep), "--measured", str(before)]) == 0
+    assert [c["name"] for c in json.loads((sweep / "strength_map.json").read_text())["cases"]] == ["bond_8N"]
+    assert "bond_8N" in (sweep / "strength_map.md").read_text()
+    assert (sweep / "strength_map.png").is_file()
+    with pytest.raises(SystemExit):
+        main([str(sweep), "--measured", str(tmp_path / "missing.json")])

@@ -13,6 +13,8 @@ passed 1 mm (the surface's from the dumps for a run whose series has no surface 
 end: within ``OPENING_SOIL_CHORDS`` of the opening's chord, the bonds intact against the leak's
 start and the largest move of a disk over the last dump period
 (:func:`cavein.coupling.study.caves.soil_at_opening`). Units: s, kPa, kg/m, m, N.
+``--measured MAP.json`` adds the rows of a map measured earlier, whose run folders are elsewhere
+or gone (:func:`measured_before`); a case measured again replaces its earlier row.
 
 The regime of a case is read by rules stated here, not fitted:
 
@@ -512,6 +514,31 @@ def measure_sweep(out: pathlib.Path, ring_config: pathlib.Path | None = None) ->
     return sorted(rows, key=lambda r: (r.face_number is not None, r.face_number or 0.0))
 
 
+def measured_before(path: pathlib.Path) -> list[CaseOutcome]:
+    """The cases of a ``strength_map.json`` written earlier, as they were measured there: the
+    rows of runs whose folders are elsewhere or gone, to be tabulated and drawn beside new ones.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> row = CaseOutcome("bond_8N", "8 N", 2.0, 9188, 45757, 72054, {"2": 18.3}, [], 0.02, [], False, {},
+    ...                   None, None, None, 4.65, "grain rain", seed=1)
+    >>> path = pathlib.Path(tempfile.mkdtemp()) / "strength_map.json"
+    >>> _ = path.write_text(json.dumps({"cases": [asdict(row)]}))
+    >>> measured_before(path) == [row]
+    True
+    """
+    return [CaseOutcome(**case) for case in json.loads(pathlib.Path(path).read_text())["cases"]]
+
+
+def merge_cases(measured: list[CaseOutcome], earlier: list[CaseOutcome]) -> list[CaseOutcome]:
+    """``measured`` with the ``earlier`` cases of other names, in the map's order (by face
+    number, stresses first): a case measured again replaces its earlier record."""
+    names = {r.name for r in measured}
+    rows = measured + [r for r in earlier if r.name not in names]
+    return sorted(rows, key=lambda r: (r.face_number is not None, r.face_number or 0.0))
+
+
 def main(argv: list[str] | None = None) -> int:
     import argparse
 
@@ -521,11 +548,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ring", type=pathlib.Path, default=None,
                         help="analyse each case's ring again with this ring config (this version's ring model) "
                              "instead of reading its summary.json")
+    parser.add_argument("--measured", type=pathlib.Path, action="append", default=[], metavar="JSON",
+                        help="add the cases of a strength_map.json measured earlier (repeat for more); "
+                             "a case of the sweep folder with the same name replaces its earlier record")
     args = parser.parse_args(sys.argv[1:] if argv is None else argv)
     if args.ring is not None and not args.ring.is_file():
         parser.error(f"--ring {args.ring}: no such ring config")
+    for path in args.measured:
+        if not path.is_file():
+            parser.error(f"--measured {path}: no such strength_map.json")
     out = args.sweep
-    rows = measure_sweep(out, ring_config=args.ring)
+    earlier = [row for path in args.measured for row in measured_before(path)]
+    rows = merge_cases(measure_sweep(out, ring_config=args.ring), earlier)
     from cavein.coupling.report.regime_figure import regime_figure
 
     cases = [asdict(r) for r in rows]
