@@ -42,6 +42,19 @@ def _last_inrush(row: dict) -> float:
     return float(values[-1]) if values else np.nan
 
 
+def within_one_decade(values) -> bool:
+    """Whether positive ``values`` lie within one decade, between two powers of ten: a log
+    axis over them has no labelled major tick, so its minor ticks carry the numbers.
+
+    Examples
+    --------
+    >>> within_one_decade([30.3, 41.5]), within_one_decade([0.08, 18.3])
+    (True, False)
+    """
+    finite = [v for v in values if np.isfinite(v) and v > 0]
+    return bool(finite) and bool(np.floor(np.log10(min(finite))) == np.floor(np.log10(max(finite))))
+
+
 def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
     """Draw the map's rows (``strength_map.json``'s cases) into ``stem.png`` and ``.svg``."""
     fig, (inrush_ax, impact_ax, share_ax) = subplots(3, 1, figsize=(7.5, 9.0), sharex=True, layout="constrained")
@@ -76,7 +89,8 @@ def regime_figure(rows: list[dict], stem: pathlib.Path) -> pathlib.Path:
         inrush_ax.xaxis.set_major_formatter(plain)
         inrush_ax.xaxis.set_minor_formatter(plain)
         inrush_ax.yaxis.set_major_formatter(plain)
-        inrush_ax.yaxis.set_minor_formatter(NullFormatter())
+        one_decade = within_one_decade([_last_inrush(r) for r in drawn])
+        inrush_ax.yaxis.set_minor_formatter(plain if one_decade else NullFormatter())
     else:
         inrush_ax.text(0.5, 0.5, "no case with a bond strength in N", ha="center", transform=inrush_ax.transAxes)
     inrush_ax.set(ylabel="inrush at the end (kg/m)")
