@@ -30,6 +30,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
+from cavein.coupling.output.atomic import atomic_path, write_json_atomic
 from cavein.coupling.study.strength_numbers import largest_hanging_block
 
 MODEL_TEST_LOAD = dict(buoyant_unit_weight=10.2e3, gradient=4.47)
@@ -78,9 +79,9 @@ def bond_strength_of(config: dict) -> float:
     return float(bonds["tensile_strength"])
 
 
-def read_case(path: pathlib.Path) -> TensionCase:
-    """The tension record of one ``calibration.json``."""
-    record = json.loads(pathlib.Path(path).read_text())
+def read_case(path: pathlib.Path, record: dict | None = None) -> TensionCase:
+    """The tension record of one ``calibration.json`` (``record``: its contents, if read already)."""
+    record = json.loads(pathlib.Path(path).read_text()) if record is None else record
     if "tension" not in record:
         raise ValueError(f"{path} holds no tension tests (run cavein calibrate --tests tension)")
     tension, particles = record["tension"], record["config"]["particles"]
@@ -98,8 +99,9 @@ def find_cases(folders) -> list[TensionCase]:
     cases = []
     for folder in folders:
         for path in sorted(pathlib.Path(folder).rglob("calibration.json")):
-            if "tension" in json.loads(path.read_text()):
-                cases.append(read_case(path))
+            record = json.loads(path.read_text())
+            if "tension" in record:
+                cases.append(read_case(path, record))
     return sorted(cases, key=lambda c: (c.mean_diameter, c.bonding_stress, c.bond_strength))
 
 
@@ -127,8 +129,9 @@ def write(cases: list[TensionCase], out: pathlib.Path) -> list[pathlib.Path]:
     records = [dict(asdict(c), unloading_number=c.unloading_number, tension_per_newton=c.tension_per_newton,
                     relative_tension=c.relative_tension) for c in cases]
     paths = [out / "tension_map.json", out / "tension_map.md"]
-    paths[0].write_text(json.dumps({"load_on_a_hanging_block": MODEL_TEST_LOAD, "cases": records}, indent=1) + "\n")
-    paths[1].write_text(table(cases) + "\n")
+    write_json_atomic(paths[0], {"load_on_a_hanging_block": MODEL_TEST_LOAD, "cases": records})
+    with atomic_path(paths[1]) as partial:
+        partial.write_text(table(cases) + "\n")
     paths.append(tension_figure(cases, out))
     return paths
 
