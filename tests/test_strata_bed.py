@@ -165,6 +165,7 @@ def test_rolling_friction_keys_its_own_bed_and_leaves_older_keys_alone():
     payload = {name: asdict(getattr(plain, name)) for name in ("domain", "tunnel", "particles", "contacts", "bonds")}
     del payload["contacts"]["rolling_friction"]
     del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
+    del payload["bonds"]["weight_at_bonding"]
     payload["recipe"] = BED_RECIPE
     assert plain.bed_key() == hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -205,3 +206,52 @@ def test_only_contacts_on_the_ring_load_the_sectors():
     assert loads.contacts.tolist() == [1, 0, 0, 1] + [0] * 8
     assert loads.normal_force[0] == pytest.approx(10.0) and loads.normal_force[3] == pytest.approx(4.0)
     assert loads.total_force == pytest.approx((-4.0, -10.0))
+
+
+def test_weight_at_bonding_reads_from_toml_keys_its_own_bed_and_is_checked():
+    lightened = strata_from_toml({"bonds": {"weight_at_bonding": 0.125}})
+    assert lightened.bonds.weight_at_bonding == 0.125
+    assert lightened.bed_key() != strata_from_toml({}).bed_key()
+    # The stage before bonding does not depend on it: the tunnel cut is shared.
+    assert beds.pack_key(lightened) == beds.pack_key(strata_from_toml({}))
+    for share in (0.0, -0.5, 1.5):
+        with pytest.raises(ValueError, match=r"strata.bonds.weight_at_bonding.*share of the buoyant weight"):
+            strata_from_toml({"bonds": {"weight_at_bonding": share}})
+
+
+def _walls_carry(lmp) -> float:
+    """The walls' upward reaction over the bed's buoyant weight."""
+    buoyant = bed_weight(lmp) * (1.0 - 1000.0 / SMALL.particles.density)
+    return wall_reaction(lmp)[1] / buoyant
+
+
+def test_a_bed_bonded_lightened_carries_that_share_then_its_whole_weight(small_bed, tmp_path):
+    # The bonding stage of a bed bonded at a quarter of its weight, run by hand in pieces.
+    # This small bed creeps (its walls carry 0.85-0.94 of its buoyant weight from one
+    # thousand steps to the next), so the shares are read against the share at the start:
+    # lightened, 0.21 against 0.94 x 0.25 (2026-12-24). A bed whose buoyancy was not scaled
+    # would float (about 0), one not lightened would stay near 0.94.
+    from cavein.coupling.lammps.decks import run_deck
+    from cavein.coupling.lammps.contacts import bond_counts
+
+    variables = dict(beds.model_variables(SMALL, floor=small_bed.floor), bed=small_bed.restart,
+                     bed_format="restart", weight_at_bonding=0.25, lighten_steps=40000,
+                     static_gamma=beds.mean_disk_mass(SMALL) / beds.STATIC_RELAXATION,
+                     settle_speed=beds.STATIC_SPEED)
+    lmp, _ = open_bed(SMALL, small_bed, log=tmp_path / "log.lammps", setup=False)
+    try:
+        run_deck(lmp, "strata_state.in", variables)
+        lmp.command("run 0")
+        whole = _walls_carry(lmp)
+        run_deck(lmp, "common/lightened_bonding.in", variables)
+        assert _walls_carry(lmp) == pytest.approx(0.25 * whole, abs=0.06)
+        lmp.command("fix glue all bond/contacts tolerance 0.1 tensile 2.0 shear 2.0")
+        lmp.command("run 0")
+        made = bond_counts(lmp)["intact"]
+        run_deck(lmp, "common/full_weight.in", variables)
+        lmp.command(f"fix calm all viscous {variables['static_gamma']}")
+        lmp.command("run 40000")
+        assert _walls_carry(lmp) == pytest.approx(whole, abs=0.1)
+        assert 0 < bond_counts(lmp)["intact"] <= made
+    finally:
+        lmp.close()

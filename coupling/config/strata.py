@@ -154,6 +154,12 @@ class Bonds:
                                        default=None)
     shear_stress: float | None = key("shear_strength_Pa", allowed=at_least(0, "with tensile_strength_Pa"),
                                      default=None)
+    # 1: the soil is bonded under its own weight, as the map's beds are. Less: it is bonded
+    # lightened to that share of its buoyant weight and then loaded to the whole of it, as a
+    # soil cemented before it was buried to its depth; its bonds then carry only the
+    # compression added after them when the soil is unloaded.
+    weight_at_bonding: float = key("weight_at_bonding", allowed=within(0, 1, "(]", "share of the buoyant weight"),
+                                   default=1.0)
 
     def __post_init__(self) -> None:
         check_keys(self)
@@ -275,6 +281,8 @@ class StrataConfig:
         # Likewise the strengths as stresses.
         if not self.bonds.by_stress:
             del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
+        if self.bonds.weight_at_bonding == 1.0:
+            del payload["bonds"]["weight_at_bonding"]
         # Bumped whenever the way a bed is built changes (2: consolidated under buoyancy),
         # so that beds built the old way are not reused.
         payload["recipe"] = BED_RECIPE

@@ -513,6 +513,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     else:
         lmp, library = opened("rest.log", "strata_bond.in", dict(
             variables, bed=bed.restart, bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance,
+            weight_at_bonding=b.weight_at_bonding, lighten_steps=int(STATIC_TIME / bed.timestep),
             **b.deck_variables()))
         record = dict(rest_end_step=int(lmp.extract_global("ntimestep")) + int(STATIC_TIME / bed.timestep))
         if rank == 0:
