@@ -156,8 +156,9 @@ class Bonds:
                                      default=None)
     # 1: the soil is bonded under its own weight, as the map's beds are. Less: it is bonded
     # lightened to that share of its buoyant weight and then loaded to the whole of it, as a
-    # soil cemented before it was buried to its depth; its bonds then carry only the
-    # compression added after them when the soil is unloaded.
+    # soil cemented before it was buried to its depth. (Its bonded contacts cannot slip, so
+    # the loading shears some of them apart: at 8 N and one eighth, 13 055 of 72 056 against
+    # 9 188 under the whole weight; the validation's "Bonded before the soil carries its weight".)
     weight_at_bonding: float = key("weight_at_bonding", allowed=within(0, 1, "(]", "share of the buoyant weight"),
                                    default=1.0)
 
