@@ -27,11 +27,7 @@ sweep, name, share, folder, out = sys.argv[1], sys.argv[2], float(sys.argv[3]), 
 strata = next(c for c in load_sweep(pathlib.Path(sweep)).cases if c.name == name).config.run.strata
 config = dataclasses.replace(strata, bonds=dataclasses.replace(strata.bonds, weight_at_bonding=share))
 bed = load_bed(folder)
-variables = dict(beds.model_variables(config, floor=bed.floor), bed_format="restart", bed=bed.restart,
-                 static_gamma=beds.mean_disk_mass(config) / beds.STATIC_RELAXATION,
-                 settle_speed=beds.STATIC_SPEED, halt_every=beds.HALT_EVERY, bonding="yes",
-                 gap_tolerance=config.bonds.gap_tolerance, weight_at_bonding=share,
-                 lighten_steps=int(beds.STATIC_TIME / bed.timestep), **config.bonds.deck_variables())
+variables = beds.bonding_variables(config, bed)
 lmp, _ = open_bed(config, bed, comm=comm, setup=False)
 
 

@@ -479,6 +479,26 @@ REST_RECORD = "rest.json"   # the step at which the rest ends at the latest, for
 HALT_EVERY = 1000           # steps between two checks of the rest's fix halt
 
 
+def _static_steps(bed: Bed) -> int:
+    return int(STATIC_TIME / bed.timestep)
+
+
+def rest_variables(config: StrataConfig, bed: Bed) -> dict[str, object]:
+    """The variables of the rest's decks (``strata_rest.in``, ``strata_rest_end.in``) for ``bed``."""
+    return dict(model_variables(config, floor=bed.floor), bed_format="restart",
+                static_gamma=mean_disk_mass(config) / STATIC_RELAXATION, settle_speed=STATIC_SPEED,
+                halt_every=HALT_EVERY, checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)),
+                out_restart=bed.at_rest)
+
+
+def bonding_variables(config: StrataConfig, bed: Bed) -> dict[str, object]:
+    """The variables of ``strata_bond.in`` for ``bed`` (its unbonded restart) and ``config``'s bonds."""
+    b = config.bonds
+    return dict(rest_variables(config, bed), bed=bed.restart, bonding="yes" if b.enabled else "no",
+                gap_tolerance=b.gap_tolerance, weight_at_bonding=b.weight_at_bonding,
+                lighten_steps=_static_steps(bed), **b.deck_variables())
+
+
 def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     """Stage 2 (``strata_bond.in``, ``strata_rest.in``): bond the bed, bring it to static
     rest, measure its loads.
@@ -491,10 +511,7 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     """
     rank = 0 if comm is None else comm.rank
     folder = bed.folder
-    b = config.bonds
-    variables = dict(model_variables(config, floor=bed.floor), bed_format="restart",
-                     static_gamma=mean_disk_mass(config) / STATIC_RELAXATION, settle_speed=STATIC_SPEED,
-                     checkpoint_steps=max(1, int(CHECKPOINT_TIME / bed.timestep)), out_restart=bed.at_rest)
+    variables = rest_variables(config, bed)
     record = _load_record(folder / REST_RECORD)
 
     def opened(log: str, deck: str, deck_variables: dict):
@@ -511,15 +528,12 @@ def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
     if resumed:
         lmp, library = resumed[1]
     else:
-        lmp, library = opened("rest.log", "strata_bond.in", dict(
-            variables, bed=bed.restart, bonding="yes" if b.enabled else "no", gap_tolerance=b.gap_tolerance,
-            weight_at_bonding=b.weight_at_bonding, lighten_steps=int(STATIC_TIME / bed.timestep),
-            **b.deck_variables()))
-        record = dict(rest_end_step=int(lmp.extract_global("ntimestep")) + int(STATIC_TIME / bed.timestep))
+        lmp, library = opened("rest.log", "strata_bond.in", bonding_variables(config, bed))
+        record = dict(rest_end_step=int(lmp.extract_global("ntimestep")) + _static_steps(bed))
         if rank == 0:
             write_json_atomic(folder / REST_RECORD, record)
     try:
-        run_deck(lmp, "strata_rest.in", dict(variables, halt_every=HALT_EVERY))
+        run_deck(lmp, "strata_rest.in", variables)
         _rest(lmp, record["rest_end_step"], variables["checkpoint_steps"], [folder / n for n in REST_CHECKPOINTS],
               STATIC_SPEED)
         run_deck(lmp, "strata_rest_end.in", variables)
