@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import json
 import shutil
 import warnings
@@ -166,6 +167,7 @@ def test_rolling_friction_keys_its_own_bed_and_leaves_older_keys_alone():
     del payload["contacts"]["rolling_friction"]
     del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
     del payload["bonds"]["weight_at_bonding"]
+    del payload["bonds"]["opening_zone"], payload["bonds"]["opening_zone_strength"]
     payload["recipe"] = BED_RECIPE
     assert plain.bed_key() == hashlib.sha256(json.dumps(payload, sort_keys=True).encode()).hexdigest()[:16]
 
@@ -255,3 +257,74 @@ def test_a_bed_bonded_lightened_carries_that_share_then_its_whole_weight(small_b
         assert 0 < bond_counts(lmp)["intact"] <= made
     finally:
         lmp.close()
+
+
+def test_an_opening_zone_reads_from_toml_keys_its_own_bed_and_is_checked():
+    zone = strata_from_toml({"bonds": {"opening_zone_radius_mm": 150, "opening_zone_strength_N": 8.0}})
+    assert zone.bonds.opening_zone == pytest.approx(0.15) and zone.bonds.opening_zone_strength == 8.0
+    plain = strata_from_toml({})
+    assert zone.bed_key() != plain.bed_key()
+    # The zone sits on the opening, so its bed depends on it; a bed without one does not.
+    moved = strata_from_toml({"bonds": {"opening_zone_radius_mm": 150, "opening_zone_strength_N": 8.0},
+                              "opening": {"centre_deg": 90}})
+    assert moved.bed_key() != zone.bed_key()
+    assert strata_from_toml({"opening": {"centre_deg": 90}}).bed_key() == plain.bed_key()
+    assert beds.pack_key(zone) == beds.pack_key(plain)
+    x, y = zone.opening_centre
+    ring = zone.tunnel_geometry
+    assert math.hypot(x - ring.cx, y - ring.cy) == pytest.approx(ring.radius) and x < ring.cx
+
+
+@pytest.mark.parametrize("bonds, message", [
+    ({"opening_zone_radius_mm": 150}, "go together"),
+    ({"opening_zone_strength_N": 8.0}, "go together"),
+    ({"opening_zone_radius_mm": -1, "opening_zone_strength_N": 8.0}, r"opening_zone_radius_mm.*>= 0"),
+    ({"opening_zone_radius_mm": 150, "opening_zone_strength_N": -1.0}, r"opening_zone_strength_N.*>= 0"),
+    ({"opening_zone_radius_mm": 150, "opening_zone_strength_N": 8.0,
+      "tensile_strength_Pa": 36.0, "shear_strength_Pa": 36.0}, "either forces"),
+])
+def test_bad_opening_zones_are_refused_naming_the_key(bonds, message):
+    with pytest.raises(ValueError, match=message):
+        strata_from_toml({"bonds": bonds})
+    with pytest.raises(ValueError, match="opening_zone_strength_N is a force"):
+        Bonds(tensile_stress=36.0, shear_stress=36.0, opening_zone=0.15, opening_zone_strength=8.0)
+
+
+def _bonds_by_place(config, bed, folder, radius):
+    """Intact bonds 200 steps after the bonding deck and a shake (every disk moved at random by
+    up to 10 nm: contact forces change by about 1 N, far below the plain bonds' 36 N): both
+    disks within ``radius`` of the opening's midpoint, and both beyond ``radius`` + 2 d_max."""
+    from cavein.coupling.lammps.contacts import bond_counts, contact_records
+    from cavein.coupling.lammps.decks import run_deck
+
+    lmp, library = open_bed(config, bed, log=folder / "log.lammps", setup=False)
+    try:
+        run_deck(lmp, "strata_bond.in", beds.bonding_variables(config, bed))
+        made = bond_counts(lmp)["created"]
+        lmp.command("displace_atoms all random 1e-8 1e-8 0 4711 units box")
+        lmp.command("run 200")
+        records = contact_records(lmp, library)
+        count = lmp.extract_global("nlocal")
+        ids = lmp.numpy.extract_atom("id")[:count].copy()  # the views die with the instance
+        x = lmp.numpy.extract_atom("x")[:count, :2].copy()
+    finally:
+        lmp.close()
+    cx, cy = config.opening_centre
+    distance = dict(zip(ids.tolist(), np.hypot(x[:, 0] - cx, x[:, 1] - cy).tolist()))
+    pairs = [(distance[i], distance[j]) for i, j, b in zip(records["i"], records["j"], records["bonded"]) if b and i < j]
+    inside = sum(1 for a, b in pairs if a < radius and b < radius)
+    far = sum(1 for a, b in pairs if min(a, b) > radius + 2 * config.particles.d_max)
+    return made, inside, far
+
+
+def test_bonds_within_the_opening_zone_take_its_strength(small_bed, tmp_path):
+    # Bonds of (almost) no strength within 15 mm of the opening break under a shake that the
+    # plain bonds hold; the bonds away from the zone are the plain bed's.
+    radius = 0.015
+    zone = replace(SMALL, bonds=replace(SMALL.bonds, opening_zone=radius, opening_zone_strength=1e-9))
+    plain_made, plain_inside, plain_far = _bonds_by_place(SMALL, small_bed, tmp_path, radius)
+    zone_made, zone_inside, zone_far = _bonds_by_place(zone, small_bed, tmp_path, radius)
+    assert zone_made == plain_made  # the same pairs, bonded once each
+    assert plain_inside > 30
+    assert zone_inside <= 0.05 * plain_inside
+    assert zone_far == pytest.approx(plain_far, rel=0.03)

@@ -161,12 +161,24 @@ class Bonds:
     # 9 188 under the whole weight; the validation's "Bonded before the soil carries its weight".)
     weight_at_bonding: float = key("weight_at_bonding", allowed=within(0, 1, "(]", "share of the buoyant weight"),
                                    default=1.0)
+    # A one-change check, not a soil: the pairs with both disks within this radius of the
+    # opening's midpoint are bonded at opening_zone_strength_N (tensile = shear), the rest as
+    # above, so that a face can erode under a roof whose bonds hold blocks (issue 32, point 6).
+    opening_zone: float = key("opening_zone_radius_mm", MM, at_least(0, "0: no zone"), default=0.0)
+    opening_zone_strength: float | None = key("opening_zone_strength_N",
+                                              allowed=at_least(0, "with opening_zone_radius_mm > 0"), default=None)
 
     def __post_init__(self) -> None:
         check_keys(self)
         if (self.tensile_stress is None) != (self.shear_stress is None):
             raise ValueError("strata.bonds.tensile_strength_Pa and strata.bonds.shear_strength_Pa go together: "
                              "give both (strengths as stresses) or neither (strengths as forces, _N)")
+        if (self.opening_zone > 0) != (self.opening_zone_strength is not None):
+            raise ValueError("strata.bonds.opening_zone_radius_mm (> 0) and strata.bonds.opening_zone_strength_N "
+                             "go together: give both (a zone of other bonds around the opening) or neither")
+        if self.opening_zone > 0 and self.by_stress:
+            raise ValueError("strata.bonds.opening_zone_strength_N is a force: use it with tensile_strength_N and "
+                             "shear_strength_N, not with the _Pa strengths")
 
     @property
     def by_stress(self) -> bool:
@@ -229,6 +241,11 @@ class StrataConfig:
         return (self.tunnel.diameter / p.d_min) / (1.0 + p.d_max / p.d_min)
 
     @property
+    def opening_centre(self) -> tuple[float, float]:
+        """The midpoint of the opening's arc on the wall (m)."""
+        return tuple(float(v) for v in self.tunnel_geometry.point(self.opening.centre_deg))
+
+    @property
     def opening_deg(self) -> tuple[float, float]:
         """The opening as (start, end) angles from the crown, clockwise."""
         return opening_arc(self.opening.centre_deg, self.opening.arc_length, self.tunnel_geometry.radius)
@@ -284,6 +301,10 @@ class StrataConfig:
             del payload["bonds"]["tensile_stress"], payload["bonds"]["shear_stress"]
         if self.bonds.weight_at_bonding == 1.0:
             del payload["bonds"]["weight_at_bonding"]
+        if self.bonds.opening_zone == 0:
+            del payload["bonds"]["opening_zone"], payload["bonds"]["opening_zone_strength"]
+        else:
+            payload["opening"] = asdict(self.opening)  # the zone is placed on it
         # Bumped whenever the way a bed is built changes (2: consolidated under buoyancy),
         # so that beds built the old way are not reused.
         payload["recipe"] = BED_RECIPE

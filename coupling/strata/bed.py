@@ -494,9 +494,12 @@ def rest_variables(config: StrataConfig, bed: Bed) -> dict[str, object]:
 def bonding_variables(config: StrataConfig, bed: Bed) -> dict[str, object]:
     """The variables of ``strata_bond.in`` for ``bed`` (its unbonded restart) and ``config``'s bonds."""
     b = config.bonds
+    zone_x, zone_y = config.opening_centre
     return dict(rest_variables(config, bed), bed=bed.restart, bonding="yes" if b.enabled else "no",
                 gap_tolerance=b.gap_tolerance, weight_at_bonding=b.weight_at_bonding,
-                lighten_steps=_static_steps(bed), **b.deck_variables())
+                lighten_steps=_static_steps(bed), **b.deck_variables(),
+                zone_radius=b.opening_zone, zone_x=zone_x, zone_y=zone_y,
+                zone_strength=b.opening_zone_strength if b.opening_zone > 0 else 0.0)
 
 
 def bring_to_rest(config: StrataConfig, bed: Bed, comm=None) -> Bed:
