@@ -68,7 +68,7 @@ class Frame:
 @dataclass(frozen=True)
 class BlockFall:
     started_s: float            #: the dump at which its disks were first seen dropping
-    landed_s: float | None      #: None: still falling at the last dump
+    landed_s: float | None      #: None: still moving at the last dump
     disks: int
     mass_kg_per_m: float
     peak_speed_m_s: float       #: of its centre of mass, between two dumps
@@ -188,24 +188,30 @@ def measured_rise(time_s, sector_kpa, landed_s: float, period_s: float) -> float
 
 
 def read_frames(folder: pathlib.Path, start_s: float = 0.0, end_s: float = math.inf) -> tuple[list[Frame], object]:
-    """The dumps of the run in ``folder`` between ``start_s`` and ``end_s``, each with the bonds
-    of its snapshot (which must be at the dump's time), and the run's RunData."""
+    """The dumps of the run in ``folder`` between ``start_s`` and ``end_s`` that have a snapshot
+    at their time, each with that snapshot's bonds, and the run's RunData. They must be evenly
+    spaced (a run with ``coupling.snapshot_every = 1``: its last dump, written at the end,
+    has none and is left out)."""
     from cavein.coupling.report.run_data import RunData
 
     run = RunData.open(folder)
+    snapshot_times = np.array([t for t, _ in run.snapshots])
     frames = []
     for time_s, _ in run.dumps:
-        if not start_s - 1e-9 <= time_s <= end_s + 1e-9:
+        if not start_s - 1e-9 <= time_s <= end_s + 1e-9 or snapshot_times.size == 0:
+            continue
+        if np.abs(snapshot_times - time_s).min() > 0.5 * run.seconds_per_step:
             continue
         snapshot = run.nearest_snapshot(time_s)
-        if abs(snapshot.time_s - time_s) > 0.5 * run.seconds_per_step * 10:
-            raise ValueError(f"{folder}: no snapshot at the dump of t = {time_s:.4f} s "
-                             f"(coupling.snapshot_every must be 1 for block falls)")
         disks = run.nearest_dump(time_s)
         c = snapshot.contacts
         bonded = np.asarray(c.bonded, dtype=bool)
         frames.append(Frame(time_s, disks.ids, disks.x, disks.y, disks.radius,
                             list(zip(c.i[bonded].astype(int), c.j[bonded].astype(int)))))
+    gaps = np.diff([f.time_s for f in frames])
+    if gaps.size and gaps.max() > 1.01 * gaps.min():
+        raise ValueError(f"{folder}: the dumps with a snapshot are {gaps.min():.4g}-{gaps.max():.4g} s apart, not evenly "
+                         f"spaced (run with coupling.snapshot_every = 1 to follow block falls)")
     return frames, run
 
 
@@ -224,7 +230,10 @@ def main(argv=None) -> None:
         parser.error(f"--speed must be > 0 m/s, got {args.speed}")
     if args.min_disks < 2:
         parser.error(f"--min-disks must be >= 2, got {args.min_disks}")
-    frames, run = read_frames(args.run, args.start, args.end)
+    try:
+        frames, run = read_frames(args.run, args.start, args.end)
+    except (FileNotFoundError, ValueError) as error:
+        parser.error(str(error))
     if len(frames) < 2:
         parser.error(f"{args.run}: fewer than two dumps between {args.start} and {args.end} s")
     particles = run.strata.particles
@@ -239,10 +248,10 @@ def main(argv=None) -> None:
             column = int(round(b.sector_deg / SECTOR_DEG)) % SECTORS
             rise = measured_rise(samples["sample_time_s"], samples["sector_pressure_samples_kpa"][:, column], b.landed_s, period)
         measured.append(BlockFall(**{**asdict(b), "measured_rise_kpa": rise}))
-    print("| starts (s) | disks | kg/m | fastest (m/s) | falls (mm) | one piece at landing | lands (s) | at (deg) | gap to lining (mm) | blow bound / measured (kPa) |")
+    print("| starts (s) | disks | kg/m | fastest (m/s) | falls (mm) | one piece at landing | lands (s) | at (deg) | gap to lining (mm) | blow bound / the sector's rise then (kPa) |")
     print("| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |")
     for b in measured:
-        lands = "falling" if b.landed_s is None else f"{b.landed_s:.2f}"
+        lands = "moving" if b.landed_s is None else f"{b.landed_s:.2f}"
         print(f"| {b.started_s:.2f} | {b.disks} | {b.mass_kg_per_m:.2f} | {b.peak_speed_m_s:.2f} | {1e3 * b.fall_height_m:.0f} | "
               f"{100 * b.bonded_share_landed:.0f} % | {lands} | {b.landing_deg:.0f} | {1e3 * b.gap_to_lining_m:.1f} | "
               f"{b.blow_bound_kpa:.1f} / {b.measured_rise_kpa:.2f} |")
