@@ -83,17 +83,6 @@ class BlockFall:
     measured_rise_kpa: float = math.nan  #: the sector's largest 5 ms mean over its load before
 
 
-def _largest_piece(members: np.ndarray, bonds) -> int:
-    index = {int(k): n for n, k in enumerate(members)}
-    pairs = [(index[a], index[b]) for a, b in bonds if a in index and b in index]
-    if not pairs:
-        return 1 if members.size else 0
-    rows, cols = np.array(pairs).T
-    graph = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(members.size, members.size))
-    _, label = connected_components(graph, directed=False)
-    return int(np.bincount(label).max())
-
-
 def _clusters(members: np.ndarray, bonds) -> list[np.ndarray]:
     index = {int(k): n for n, k in enumerate(members)}
     pairs = [(index[a], index[b]) for a, b in bonds if a in index and b in index]
@@ -101,6 +90,10 @@ def _clusters(members: np.ndarray, bonds) -> list[np.ndarray]:
     graph = coo_matrix((np.ones(rows.size), (rows, cols)), shape=(members.size, members.size))
     count, label = connected_components(graph, directed=False)
     return [members[label == k] for k in range(count)]
+
+
+def _largest_piece(members: np.ndarray, bonds) -> int:
+    return max((piece.size for piece in _clusters(members, bonds)), default=0)
 
 
 def _where(frame: Frame, members: np.ndarray) -> np.ndarray:
