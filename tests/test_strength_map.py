@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from cavein.coupling.geometry.grid import CellGrid
-from cavein.coupling.study.caves import cave_height, falling_clusters, opening_midpoint, soil_at_opening
+from cavein.coupling.study.caves import cave_height, falling_clusters, soil_at_opening
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.strength_map import Impact, arch_cycles, regime
 
@@ -74,8 +74,9 @@ def test_falling_clusters_count_bonded_blocks():
 def test_the_soil_at_the_opening_counts_its_bonds_and_its_motion():
     # The model test's opening, 285 deg clockwise from the crown: left of the tunnel, 15 deg
     # above its waist.
-    tunnel = types.SimpleNamespace(cx=0.4, cy=0.198, radius=0.062)
-    cx, cy = opening_midpoint(tunnel, (270.0, 300.0))
+    from cavein.coupling.config.strata import Opening, StrataConfig
+
+    cx, cy = StrataConfig(opening=Opening(centre_deg=285.0)).opening_centre
     assert cx == pytest.approx(0.4 - 0.062 * math.cos(math.radians(15)))
     assert cy == pytest.approx(0.198 + 0.062 * math.sin(math.radians(15)))
     # A ring of 12 disks around it, 30 mm out, and one far away; six bonds between neighbours

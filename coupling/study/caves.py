@@ -124,13 +124,6 @@ def opening_chord(tunnel, opening_deg: tuple[float, float]) -> float:
     return 2.0 * tunnel.radius * math.sin(math.radians((end - start) % 360.0) / 2.0)
 
 
-def opening_midpoint(tunnel, opening_deg: tuple[float, float]) -> tuple[float, float]:
-    """The midpoint of the opening's arc on the wall (m; angles clockwise from the crown)."""
-    start, end = opening_deg
-    a = math.radians(start + 0.5 * ((end - start) % 360.0))
-    return tunnel.cx + tunnel.radius * math.sin(a), tunnel.cy + tunnel.radius * math.cos(a)
-
-
 def _bonds_near(contacts, centre, radius: float) -> int:
     bonded = np.asarray(contacts.bonded, dtype=bool)
     near_i = np.hypot(np.asarray(contacts.xi) - centre[0], np.asarray(contacts.yi) - centre[1]) < radius

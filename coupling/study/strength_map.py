@@ -47,7 +47,7 @@ from cavein.coupling.output.atomic import write_json_atomic
 from cavein.coupling.output.series import read_time_series
 from cavein.coupling.output.snapshots import read_snapshot
 from cavein.coupling.report.run_data import RunData
-from cavein.coupling.study.caves import (cave_height, falling_between, opening_chord, opening_midpoint,
+from cavein.coupling.study.caves import (cave_height, falling_between, opening_chord,
                                          soil_at_opening)
 from cavein.coupling.study.impacts import impact_event
 from cavein.coupling.study.summary import hinge_order
@@ -251,7 +251,7 @@ def _opening_soil(run: RunData) -> dict | None:
     before, last = run.nearest_dump(run.dumps[-2][0]), run.nearest_dump(run.dumps[-1][0])
     start = run.nearest_snapshot(run.snapshots[0][0]).contacts
     end = run.nearest_snapshot(last.time_s).contacts
-    centre = opening_midpoint(run.strata.tunnel_geometry, run.strata.opening_deg)
+    centre = run.strata.opening_centre
     radius = OPENING_SOIL_CHORDS * opening_chord(run.strata.tunnel_geometry, run.strata.opening_deg)
     return asdict(soil_at_opening(before, last, start, end, centre, radius))
 
