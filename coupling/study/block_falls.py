@@ -47,6 +47,7 @@ from scipy.sparse import coo_matrix
 from scipy.sparse.csgraph import connected_components
 
 from cavein.coupling.leakage.moments import SECTOR_DEG, SECTORS
+from cavein.coupling.study.impact_sampling import running_mean_peak
 
 LANDED_SPEED_SHARE = 0.2
 BLOW_S = 0.005
@@ -170,14 +171,11 @@ def measured_rise(time_s, sector_kpa, landed_s: float, period_s: float) -> float
     ``WINDOW_S`` after ``landed_s``, over their median in the ``WINDOW_S`` before that."""
     t, p = np.asarray(time_s, float), np.asarray(sector_kpa, float)
     lo, hi = landed_s - period_s, landed_s + WINDOW_S
-    inside = (t >= lo) & (t <= hi)
     before = (t < lo) & (t >= lo - WINDOW_S)
-    if inside.sum() < 2 or not before.any():
+    if ((t >= lo) & (t <= hi)).sum() < 2 or not before.any():
         return math.nan
-    step = float(np.median(np.diff(t)))
-    width = max(1, int(round(BLOW_S / step)))
-    mean = np.convolve(p, np.ones(width) / width, mode="same")
-    return float(mean[inside].max() - np.median(p[before]))
+    peak = running_mean_peak(t, p, 0.5 * (lo + hi), BLOW_S, search_s=0.5 * (hi - lo))
+    return float(peak - np.median(p[before]))
 
 
 def read_frames(folder: pathlib.Path, start_s: float = 0.0, end_s: float = math.inf) -> tuple[list[Frame], object]:
